@@ -27,7 +27,7 @@ from vtihomolog.contact.wheel_rail import (ContactSettings, Kernel, PackedRailSt
                                            RAIL_STATE_ROWS, WheelRailContact,
                                            rail_load_resultants)
 from vtihomolog.errors import DefinitionError
-from vtihomolog.track.flexible.coupling import ContactTime, CouplingOptions
+from vtihomolog.track.flexible.coupling import ContactTime, CouplingOptions, RailSide
 
 sys.path.insert(0, str(REPO_ROOT / "tests" / "integration"))
 from test_flexible_coupling_harness import run, sine_irregularities  # noqa: E402
@@ -146,8 +146,10 @@ def _run(mode: str, options, irregularities):
         harness.flexible_contact_for = orig
 
 
-# run_case's coupling (state predicted to t_n+1), default rail-velocity filter (0 Hz: none)
-END = CouplingOptions(contact_time=ContactTime.END)
+# run_case's coupling (state predicted to t_n+1), default rail-velocity filter (0 Hz: none),
+# with the explicit rail side the old glue was written for (the implicit rail side calls the
+# same two glue functions more often per step; its own tests: test_flexible_implicit.py)
+END = CouplingOptions(contact_time=ContactTime.END, rail_side=RailSide.EXPLICIT)
 # start-of-step coupling, track sub-cycled every 2nd step (rail state extrapolated between track
 # steps, averaged loads), first-order filter of the rail velocities at 500 Hz
 START_SUBSTEPS_FILTER = CouplingOptions(substeps=2, rail_velocity_cutoff=500.0)

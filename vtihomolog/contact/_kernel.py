@@ -670,3 +670,38 @@ def rail_load_resultants(o_pvec, o_pt, c_rail_lateral, out):
             out[0, i, side] = f0[1] + f1[1]
             out[1, i, side] = fz
             out[2, i, side] = num / fz if abs(fz) > 0.0 else 0.0
+
+
+@njit(cache=True)
+def rail_contact_stiffness(o_pvec, o_pt, c_in, c_pen, c_angle, c_rail_lateral, c_nh, c_n,
+                           head_height, creep, out):
+    """Compiled :meth:`vtihomolog.contact.wheel_rail.WheelRailContact.rail_contact_stiffness`
+    on the work arrays ``o_pvec``, ``o_pt``: ``out`` (W, 2, 3, 3) [N/m, N/rad, N m/rad]."""
+    W = o_pt.shape[0]
+    for i in range(W):
+        for side in range(2):
+            sg = 1.0 if side == 0 else -1.0
+            k = out[i, side]
+            for a in range(3):
+                for b in range(3):
+                    k[a, b] = 0.0
+            for slot in range(2):
+                pt = o_pt[i, side, slot]
+                pen = pt[c_pen]
+                nf = pt[c_n]
+                if pt[c_in] < 0.5 or not pen > 0.0 or not nf > 0.0:
+                    continue
+                kn = 1.5 * pt[c_nh] / pen
+                d = pt[c_angle]
+                ny = sg * math.sin(d)
+                nz = -math.cos(d)
+                ell = sg * pt[c_rail_lateral]
+                av = (ny, nz, -head_height * ny + ell * nz)
+                if creep:
+                    f = o_pvec[i, side, slot, 3]
+                    gv = (f[1] / nf, f[2] / nf, (-head_height * f[1] + ell * f[2]) / nf)
+                else:
+                    gv = av
+                for a in range(3):
+                    for b in range(3):
+                        k[a, b] += kn * gv[a] * av[b]

@@ -1137,6 +1137,56 @@ class WheelRailContact:
             return out
         return rail_load_resultants(self._pvec[:, :, :, 3], self._pt[..., _C["rail_lateral"]], out)
 
+    def rail_contact_stiffness(self, head_height: float, out=None, creep: bool = False) -> np.ndarray:
+        """Stiffness of each wheel's contact against the motion of its rail, after the last
+        :meth:`compute`.
+
+        Parameters
+        ----------
+        head_height : float
+            Height of the rail top above the rail's torsion centre, the lever arm of a lateral
+            force on the rail [m].
+        out : ndarray, shape (W, 2, 3, 3), optional
+            C-contiguous float array to write into.
+
+        Returns
+        -------
+        ndarray, shape (W, 2, 3, 3)
+            ``K`` in the rail coordinates (v lateral + left, w vertical + up, phi roll about
+            the track tangent) at the wheel [N/m, N/rad, N m/rad]: the load of the wheel on
+            the rail (lateral force, vertical force, torque about the torsion centre) changes
+            by ``-K dr`` when the rail moves by ``dr``. Sum over the loaded points of
+            ``(k_n / N) g a^T`` with the Hertz normal stiffness ``k_n = dN/d(delta) = 3 N_H /
+            (2 delta)``, ``a = (n_y, n_z, -h n_y + l n_z)`` (``n`` the direction of the normal
+            force on the rail, ``l`` the lateral position of the point on the rail, + left)
+            and ``g = (f_y, f_z, -h f_y + l f_z)`` of the point's whole force on the rail
+            ``f`` (normal and creep forces). Not symmetric when creep forces act.
+
+        Notes
+        -----
+        Hertz: N_H proportional to delta^(3/2) (Eq. (4.15) of Johnson, Contact Mechanics,
+        1985), so dN/d(delta) = 3 N_H / (2 delta) (elastic part N_H; N with the normal
+        damping). The creep forces are taken to scale with N at fixed creepages, as they do
+        in saturation (Polach 2005, Wear 258: F = 2 Q mu / pi [k_A eps / (1 + (k_A eps)^2) + atan(k_S eps)]
+        with Q = N; equation number not checked), so a
+        change dN changes the point's force by ``f dN / N``; in the linear (unsaturated)
+        range they scale with N^(2/3), so the creep part is over-estimated there by up to 1.5:
+        the matrix linearises the step, it does not enter the physics. The point kinematics
+        are those the contact is given (``RailState``: lateral ``v - h phi``, vertical
+        ``w + l phi``); rail velocities do not enter (the contact is given none on the
+        flexible track, ``CouplingOptions.rail_velocity_cutoff`` 0).
+        """
+        W = self.n_wheelsets
+        if out is None:
+            out = np.empty((W, 2, 3, 3))
+        elif not (isinstance(out, np.ndarray) and out.shape == (W, 2, 3, 3) and out.dtype == float
+                  and out.flags.c_contiguous):
+            raise DefinitionError(f"out must be a C-contiguous float array of shape ({W}, 2, 3, 3)")
+        from vtihomolog.contact._kernel import rail_contact_stiffness as fn
+        fn(self._pvec, self._pt, _C["in_contact"], _C["penetration"], _C["contact_angle"],
+           _C["rail_lateral"], _C["N_hertz"], _C["N"], float(head_height), bool(creep), out)
+        return out
+
     def wheelset_loads(self) -> tuple[np.ndarray, np.ndarray]:
         """Last force and torque on each wheelset (engine axes, about its centre) [N], [N m]."""
         return self._F.copy(), self._T.copy()

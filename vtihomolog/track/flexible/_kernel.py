@@ -385,3 +385,280 @@ def newmark_point_step(f, ptr, idx, m_val, c_val, perm, fv, fp, fs, fi, bv, bp, 
     if st != OK:
         return st
     return sample_points(idx_w, idx_v, idx_phi, coef, geo[0], geo[1], x[:n], x[n:2 * n], rail, xl, out)
+
+
+# ---------------------------------------------------------------- implicit rail side
+#: DOF slots of one element in a block of :func:`implicit_point_step` (per rail: w, rw, w, rw,
+#: v, rv, v, rv, phi, phi; rail 1 follows rail 0)
+BLOCK = 20
+
+
+@njit(cache=True, error_model="numpy")
+def scatter_generalized(idx_w, idx_v, idx_phi, coef, x0, inv_len, rail, x, g, scale, f):
+    """Add ``scale`` times the nodal loads of generalised rail point loads ``g`` to ``f``.
+
+    ``g`` (3, n_loads): lateral force [N], vertical force [N] and torque about the rail axis
+    [N m] (the conjugates of v, w, phi at the point); other parameters as
+    :func:`scatter_loads` (points already checked by the caller).
+    """
+    ne = idx_w.shape[1]
+    lateral = idx_v.shape[0] > 0
+    for p in range(x.shape[0]):
+        r = rail[p]
+        e, xi = _element(x[p], x0, inv_len, ne)
+        x2 = xi * xi
+        x3 = x2 * xi
+        for k in range(4):
+            nw = coef[0, 0, k] + xi * coef[0, 1, k] + x2 * coef[0, 2, k] + x3 * coef[0, 3, k]
+            f[idx_w[r, e, k]] += scale * nw * g[1, p]
+        if lateral:
+            for k in range(4):
+                nv = coef[2, 0, k] + xi * coef[2, 1, k] + x2 * coef[2, 2, k] + x3 * coef[2, 3, k]
+                f[idx_v[r, e, k]] += scale * nv * g[0, p]
+            f[idx_phi[r, e, 0]] += scale * (1.0 - xi) * g[2, p]
+            f[idx_phi[r, e, 1]] += scale * xi * g[2, p]
+
+
+@njit(cache=True, error_model="numpy")
+def _point_rows(coef, lateral, r, xi, B, row):
+    """Rows ``row..row+2`` (v, w, phi at the point) of B over the 20 block slots."""
+    x2 = xi * xi
+    x3 = x2 * xi
+    c0 = 10 * r
+    for q in range(BLOCK):
+        B[row, q] = 0.0
+        B[row + 1, q] = 0.0
+        B[row + 2, q] = 0.0
+    for k in range(4):
+        B[row + 1, c0 + k] = coef[0, 0, k] + xi * coef[0, 1, k] + x2 * coef[0, 2, k] + x3 * coef[0, 3, k]
+        if lateral:
+            B[row, c0 + 4 + k] = coef[2, 0, k] + xi * coef[2, 1, k] + x2 * coef[2, 2, k] + x3 * coef[2, 3, k]
+    if lateral:
+        B[row + 2, c0 + 8] = 1.0 - xi
+        B[row + 2, c0 + 9] = xi
+
+
+@njit(cache=True, error_model="numpy")
+def _solve_small(A, b, m):
+    """In place Gaussian elimination with partial pivoting of the leading m x m system;
+    solution in b. Returns False if singular."""
+    for c in range(m):
+        piv = c
+        big = abs(A[c, c])
+        for r in range(c + 1, m):
+            if abs(A[r, c]) > big:
+                big = abs(A[r, c])
+                piv = r
+        if not big > 0.0:
+            return False
+        if piv != c:
+            for q in range(m):
+                t = A[c, q]
+                A[c, q] = A[piv, q]
+                A[piv, q] = t
+            t = b[c]
+            b[c] = b[piv]
+            b[piv] = t
+        for r in range(c + 1, m):
+            fac = A[r, c] / A[c, c]
+            if fac != 0.0:
+                for q in range(c, m):
+                    A[r, q] -= fac * A[c, q]
+                b[r] -= fac * b[c]
+    for c in range(m - 1, -1, -1):
+        s = b[c]
+        for q in range(c + 1, m):
+            s -= A[c, q] * b[q]
+        b[c] = s / A[c, c]
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def free_step(ptr, idx, m_val, c_val, perm, fv, fp, fs, fi, bv, bp, bs, bi, coefs, x, work, buf, uf):
+    """Displacement ``uf`` [m, rad] at the end of a Newmark step without loads (state unchanged).
+
+    ``K_eff uf = M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)``; parameters as
+    :func:`newmark_step`. The step with loads f is ``uf + K_eff^-1 f`` (the track is linear),
+    which :func:`loaded_update` completes. Returns OK or NOT_FINITE.
+    """
+    n = perm.shape[0]
+    nb = buf.shape[1] - n
+    a0, a1, a2, a3, a4, a5 = coefs[0], coefs[1], coefs[2], coefs[3], coefs[4], coefs[5]
+    P = work[0]
+    Q = work[1]
+    y = buf[0]
+    for k in range(n):
+        i = perm[k]
+        ui, vi, ai = x[i], x[n + i], x[2 * n + i]
+        P[k] = a0 * ui + a2 * vi + a3 * ai
+        Q[k] = a1 * ui + a4 * vi + a5 * ai
+    for k in range(n):
+        sm = 0.0
+        sc = 0.0
+        for q in range(ptr[k], ptr[k + 1]):
+            j = idx[q]
+            sm += m_val[q] * P[j]
+            sc += c_val[q] * Q[j]
+        y[nb + k] = sm + sc
+    band_solve(fv, fp, fs, fi, bv, bp, bs, bi, buf)
+    total = 0.0
+    for k in range(n):
+        v = y[nb + k]
+        total += v
+        uf[perm[k]] = v
+    if not np.isfinite(total):
+        return NOT_FINITE
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
+def local_response(idx_w, idx_v, idx_phi, coef, geo, rail, xl, uf, flex, gen, kc, r_lin, r_out, load_out):
+    """Rail motion under point loads linearised in it, at the end of a step, from local data only.
+
+    The load on the rail at point p is ``gen_p - kc_p (r_p - r_lin_p)`` (generalised: lateral
+    force [N], vertical force [N], torque about the rail axis [N m]; ``kc`` (n, 3, 3) [N/m,
+    N/rad, N m/rad]; ``r = (v, w, phi)`` [m, m, rad]). With the unloaded end-of-step
+    displacement ``uf`` (:func:`free_step`) the motion is ``r = B uf + D (g - kc r)``, ``g =
+    gen + kc r_lin``, so per group of points in one element (the two wheels of a wheelset, or
+    one point) ``(I + D kc) r = B uf + D g`` with ``D = B F[e] B^T`` (``flex`` (ne, 20, 20),
+    :meth:`NewmarkStepper.element_flexibility`); groups farther apart are not coupled within
+    one step. Writes ``r_out`` (3, n) and the load ``load_out`` (3, n) = ``g - kc r``. Returns
+    the status code (OUTSIDE, BAD_RAIL, NOT_FINITE for a singular system).
+    """
+    x0, inv_len = geo[0], geo[1]
+    n_rails, ne = idx_w.shape[0], idx_w.shape[1]
+    lateral = idx_v.shape[0] > 0
+    npt = xl.shape[0]
+    for p in range(npt):
+        if rail[p] < 0 or rail[p] >= n_rails or rail[p] > 1:
+            return BAD_RAIL
+        e, xi = _element(xl[p], x0, inv_len, ne)
+        if e < 0:
+            return OUTSIDE
+    B = np.zeros((6, BLOCK))
+    BF = np.zeros((6, BLOCK))
+    D = np.zeros((6, 6))
+    A = np.zeros((6, 6))
+    rhs = np.zeros(6)
+    g = np.zeros(6)
+    p = 0
+    while p < npt:
+        m = 2 if (p + 1 < npt and rail[p] == 0 and rail[p + 1] == 1 and xl[p] == xl[p + 1]) else 1
+        e, xi = _element(xl[p], x0, inv_len, ne)
+        mm = 3 * m
+        for j in range(m):
+            _point_rows(coef, lateral, rail[p + j], xi, B, 3 * j)
+        # B uf from the element's DOFs
+        for j in range(m):
+            r = rail[p + j]
+            for a in range(3):
+                s = 0.0
+                for t in range(10):
+                    bt = B[3 * j + a, 10 * r + t]
+                    if bt != 0.0:
+                        if t < 4:
+                            dof = idx_w[r, e, t]
+                        elif t < 8:
+                            dof = idx_v[r, e, t - 4]
+                        else:
+                            dof = idx_phi[r, e, t - 8]
+                        s += bt * uf[dof]
+                rhs[3 * j + a] = s
+        for rr in range(mm):
+            for q in range(BLOCK):
+                s = 0.0
+                for t in range(BLOCK):
+                    s += B[rr, t] * flex[e, t, q]
+                BF[rr, q] = s
+        for rr in range(mm):
+            for c in range(mm):
+                s = 0.0
+                for t in range(BLOCK):
+                    s += BF[rr, t] * B[c, t]
+                D[rr, c] = s
+        for j in range(m):
+            pj = p + j
+            for a in range(3):
+                s = gen[a, pj]
+                for b in range(3):
+                    s += kc[pj, a, b] * r_lin[b, pj]
+                g[3 * j + a] = s
+        # A = I + D kc, rhs = B uf + D g
+        for rr in range(mm):
+            s = rhs[rr]
+            for c in range(mm):
+                s += D[rr, c] * g[c]
+            rhs[rr] = s
+            for c in range(mm):
+                A[rr, c] = 1.0 if rr == c else 0.0
+        for j in range(m):
+            pj = p + j
+            for b in range(3):
+                for rr in range(mm):
+                    s = 0.0
+                    for a in range(3):
+                        s += D[rr, 3 * j + a] * kc[pj, a, b]
+                    A[rr, 3 * j + b] += s
+        if not _solve_small(A, rhs, mm):
+            return NOT_FINITE
+        for j in range(m):
+            pj = p + j
+            for a in range(3):
+                r_out[a, pj] = rhs[3 * j + a]
+            for a in range(3):
+                s = g[3 * j + a]
+                for b in range(3):
+                    s -= kc[pj, a, b] * rhs[3 * j + b]
+                load_out[a, pj] = s
+        p += m
+    return OK
+
+
+@njit(cache=True, error_model="numpy")
+def loaded_update(f, coefs, x, uf, g_col, g_ptr, g_idx, g_val, idx_w, idx_v, idx_phi, coef, geo,
+                  rail, xl, load, out):
+    """Complete the Newmark step of :func:`free_step` with generalised point loads ``load``
+    (3, n) [N, N, N m]: ``u = uf + K_eff^-1 B^T load`` from the truncated columns of
+    ``K_eff^-1`` at the rail DOFs (``g_col`` DOF -> column or -1, CSR ``g_ptr, g_idx, g_val``
+    [m/N, ...]), then v, a (Newmark) and the rail motion at the points into ``out`` (8, n)
+    (:func:`sample_points`). ``f`` (n_dofs,) scratch. Returns the status code."""
+    n = uf.shape[0]
+    a0, a2, a3, dt, g = coefs[0], coefs[2], coefs[3], coefs[6], coefs[7]
+    for i in range(n):
+        f[i] = 0.0
+    scatter_generalized(idx_w, idx_v, idx_phi, coef, geo[0], geo[1], rail, xl, load, 1.0, f)
+    un = work_u = uf.copy()
+    ne = idx_w.shape[1]
+    lateral = idx_v.shape[0] > 0
+    # the nodal loads are on the loaded elements' DOFs only: visit those (once each)
+    for p in range(xl.shape[0]):
+        r = rail[p]
+        e, xi = _element(xl[p], geo[0], geo[1], ne)
+        for t in range(10):
+            if t < 4:
+                d = idx_w[r, e, t]
+            elif not lateral:
+                break
+            elif t < 8:
+                d = idx_v[r, e, t - 4]
+            else:
+                d = idx_phi[r, e, t - 8]
+            fd = f[d]
+            if fd == 0.0:
+                continue
+            f[d] = 0.0                      # each DOF's load once
+            c = g_col[d]
+            for q in range(g_ptr[c], g_ptr[c + 1]):
+                work_u[g_idx[q]] += fd * g_val[q]
+    total = 0.0
+    for i in range(n):
+        total += un[i]
+    if not np.isfinite(total):
+        return NOT_FINITE
+    for i in range(n):
+        ui, vi, ai = x[i], x[n + i], x[2 * n + i]
+        an = a0 * (un[i] - ui) - a2 * vi - a3 * ai
+        x[n + i] = vi + dt * ((1.0 - g) * ai + g * an)
+        x[2 * n + i] = an
+        x[i] = un[i]
+    return sample_points(idx_w, idx_v, idx_phi, coef, geo[0], geo[1], x[:n], x[n:2 * n], rail, xl, out)

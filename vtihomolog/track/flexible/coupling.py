@@ -57,8 +57,8 @@ from vtihomolog.track.flexible.window import (DEFAULT_ABSORBING_ALPHA, DEFAULT_A
                                               DEFAULT_FRONT_LENGTH, DEFAULT_REAR_LENGTH,
                                               MovingWindowTrack)
 
-__all__ = ["FlexibleTrackContact", "CouplingOptions", "ContactTime", "flexible_contact_for",
-           "GAUGE_DEPTH", "GRID_TOLERANCE", "grid_step"]
+__all__ = ["FlexibleTrackContact", "CouplingOptions", "ContactTime", "RailSide", "flexible_contact_for",
+           "GAUGE_DEPTH", "GRID_TOLERANCE", "DEFAULT_RAIL_ITERATIONS", "grid_cell", "grid_step"]
 
 #: Depth of the gauge point below the rail top for the dynamic gauge widening [m] (EN 13848-1).
 GAUGE_DEPTH = 0.014
@@ -68,6 +68,29 @@ GAUGE_DEPTH = 0.014
 #: round-off growing like n^2 eps dt (4.7e-6 dt after 480 000 steps of 1.25e-5 s); a halved
 #: step's times are at least dt / 2**6 (the engine's halving bound) off the grid.
 GRID_TOLERANCE = 1e-3
+
+
+#: Track steps per engine step with the implicit rail side (CouplingOptions.rail_iterations):
+#: two (one Newton iteration) put the lateral flange force of the detailed LRV entering the
+#: R 150 m curve of mountain_3km at dt = 1e-4 s within 1 % of the dt = 2.5e-5 s run (mean,
+#: standard deviation, maximum); one gave a maximum 43 % high (docs/track_structures.md).
+DEFAULT_RAIL_ITERATIONS = 2
+
+
+def grid_cell(t: float, dt: float) -> int:
+    """Index n of the dt-grid cell ``[n dt, (n+1) dt)`` that contains engine time t.
+
+    Times within ``GRID_TOLERANCE dt`` below a grid point count as that point (the engine's
+    accumulated round-off).
+
+    Parameters
+    ----------
+    t : float
+        Engine time [s].
+    dt : float
+        Engine time step [s].
+    """
+    return int(np.floor(t / dt + GRID_TOLERANCE))
 
 
 def grid_step(t, dt: float):
@@ -108,6 +131,26 @@ class ContactTime(enum.Enum):
 
     START = "start_of_step"
     END = "end_of_step"
+
+
+class RailSide(enum.Enum):
+    """How the track step takes the contact force on the rails (``ContactTime.END`` only).
+
+    EXPLICIT: the load extrapolated from the last two contact evaluations, ``2 F_n - F_{n-1}``
+    (one contact evaluation per step).
+    IMPLICIT: the contact is first evaluated on the predicted vehicle state and the rails at
+    ``t_n`` (load ``F_0``, stiffness ``K_c``); the track step takes ``F_0 - K_c (r_{n+1} -
+    r_n)`` with ``r_{n+1}``, the rail motion under the wheel, solved for with the step
+    (:meth:`~vtihomolog.track.flexible.window.MovingWindowTrack.step_implicit`); then the
+    contact is evaluated again on the rails at ``t_{n+1}`` for the vehicle (two evaluations
+    per step). The explicit form lets the rail head under a stiff contact (flange contact: the
+    rail's small lateral mass on the Hertz spring) grow at 1.5-2.5 kHz at dt = 1e-4 and 5e-5
+    s, and its extrapolation doubles every jump of the contact load (contact moving between
+    tread, gauge corner and flange) for one step; the implicit form has neither.
+    """
+
+    EXPLICIT = "explicit"
+    IMPLICIT = "implicit"
 
 
 @dataclass(frozen=True)
@@ -164,6 +207,18 @@ class CouplingOptions:
         Time of the vehicle state the provider receives (START: ``t_n``, the default for a
         provider registered directly; END: predicted to ``t_{n+1}``, as ``run_case`` does);
         the rail state of the contact is taken at the same time. END needs ``substeps`` 1.
+    rail_side : RailSide or None
+        Contact force on the rails in the track step (:class:`RailSide`); None: IMPLICIT with
+        ``contact_time`` END and ``rail_velocity_cutoff`` 0 (the run default), otherwise
+        EXPLICIT (the only one START and rail velocities in the contact support). Resolved in
+        :attr:`rail_side_used` (``metadata`` reports it).
+    rail_iterations : int or None
+        IMPLICIT only: track steps per engine step, each linearised about the rail motion of
+        the one before (Newton iterations on the rail motion under the wheels; 1: the single
+        linearly implicit step). None: :data:`DEFAULT_RAIL_ITERATIONS` for IMPLICIT, 1
+        otherwise. With flange contact the contact point moves over the gauge corner with the
+        rail roll, which the linearisation does not see; one iteration more makes dt = 1e-4 s
+        reproduce the 2.5e-5 s solution (docs/track_structures.md, "Time-step limit").
     """
 
     rear_length: float = DEFAULT_REAR_LENGTH
@@ -181,8 +236,37 @@ class CouplingOptions:
     rail_velocity_cutoff: float = 0.0
     track_backend: Backend = Backend.NUMBA
     contact_time: ContactTime = ContactTime.START
+    rail_side: RailSide | None = None
+    rail_iterations: int | None = None
+
+    @property
+    def rail_side_used(self) -> RailSide:
+        """``rail_side``, or its default for ``contact_time`` when None."""
+        if self.rail_side is not None:
+            return self.rail_side
+        implicit = self.contact_time is ContactTime.END and self.rail_velocity_cutoff == 0.0
+        return RailSide.IMPLICIT if implicit else RailSide.EXPLICIT
+
+    @property
+    def rail_iterations_used(self) -> int:
+        """``rail_iterations``, or its default for the rail side used when None."""
+        if self.rail_iterations is not None:
+            return int(self.rail_iterations)
+        return DEFAULT_RAIL_ITERATIONS if self.rail_side_used is RailSide.IMPLICIT else 1
 
     def __post_init__(self):
+        if self.rail_side is not None and not isinstance(self.rail_side, RailSide):
+            raise DefinitionError(f"CouplingOptions.rail_side must be a RailSide, got {self.rail_side!r}")
+        if self.rail_side_used is RailSide.IMPLICIT and self.contact_time is not ContactTime.END:
+            raise DefinitionError("CouplingOptions.rail_side IMPLICIT needs contact_time END")
+        if self.rail_side_used is RailSide.IMPLICIT and self.rail_velocity_cutoff != 0.0:
+            raise DefinitionError("CouplingOptions.rail_side IMPLICIT needs rail_velocity_cutoff 0 (its "
+                                  "linearisation has no rail-velocity terms); use rail_side EXPLICIT")
+        it = self.rail_iterations
+        if it is not None and not (isinstance(it, (int, np.integer)) and it >= 1):
+            raise DefinitionError(f"CouplingOptions.rail_iterations must be an int >= 1, got {it!r}")
+        if self.rail_iterations_used > 1 and self.rail_side_used is not RailSide.IMPLICIT:
+            raise DefinitionError("CouplingOptions.rail_iterations > 1 needs rail_side IMPLICIT")
         if not isinstance(self.contact_time, ContactTime):
             raise DefinitionError(f"CouplingOptions.contact_time must be a ContactTime, got {self.contact_time!r}")
         if self.contact_time is ContactTime.END and self.substeps != 1:
@@ -280,12 +364,18 @@ class FlexibleTrackContact:
         #: rail loads of the last :meth:`initialise_static` (absolute coordinates)
         self.static_loads: RailLoads | None = None
         self._n_last = -1           # engine step index of the last track step
+        self._step_time = -1.0      # engine time of the call that made that step
         self._snapshot = None       # (step index, state before that track step)
         self._last = None           # (s, fy, fz, e) of the last on-grid contact evaluation
         self._f_prev = None
+        # implicit rail side: contact stiffness of the last evaluation (2W, 3, 3) and the rail
+        # motion (v, w, phi) under the wheels it was evaluated at (3, 2W)
+        self._kc = np.zeros((2 * Wn, 3, 3))
+        self._r_lin = np.zeros((3, 2 * Wn))
         #: engine steps whose track step was rolled back and redone (retried engine steps)
         self.retried_steps = 0
-        #: provider calls at times off the dt grid (halved engine steps: no track step)
+        #: provider calls in a grid cell already stepped (halved engine steps, or the engine
+        #: running off the grid after them: no track step)
         self.off_grid_calls = 0
 
     # ------------------------------------------------------------------ set-up
@@ -326,8 +416,10 @@ class FlexibleTrackContact:
         self._glue = g
         return g
 
-    def _rail_state(self):
-        """Rail state at the wheels from the track sample at ``_x_next``.
+    def _rail_state(self, sampled: bool = False):
+        """Rail state at the wheels from the track sample at ``_x_next`` (``sampled``: from
+        the rows already in the sample buffer, e.g. a rail motion solved but not yet stepped
+        to; its slopes and velocities rows are then those of the last sample).
 
         Returns the coupling's :class:`~vtihomolog.contact.wheel_rail.PackedRailState`
         (the same object every call, overwritten by the next call): assigning it to the
@@ -335,7 +427,7 @@ class FlexibleTrackContact:
         """
         g = self._glue_buffers()
         # one compiled call (numba backend): w, v, phi, slopes, velocities at the wheels
-        smp = self.track.sample_array(self._rail, self._x_next, out=self._smp)
+        smp = self._smp if sampled else self.track.sample_array(self._rail, self._x_next, out=self._smp)
         wvp = g.wvp
         if self.options.substeps > 1 and self._acc_n:
             # between track steps: extrapolate with the rail velocity
@@ -426,8 +518,14 @@ class FlexibleTrackContact:
             loads = RailLoads(self._rail.copy(), x, e, fy, fz)
             self._s_prev = np.asarray(s, float).copy()
             self._x_next = x.copy()
+            # the leading wheel's own track coordinate, not the nominal one the window was
+            # built with (they differ in curves)
+            self.track.place(float(x.max()))
+            # the run starts with these penetrations (vertical_offsets keeps them)
+            self._update_rail_contact()
         else:
             self._x_next = np.asarray(loads.x, float).copy()
+            self._kc[:] = 0.0
         self.track.initialise(loads)
         self.track.stepper.initial_acceleration(self.track.load_vector(loads))
         self._last = (np.asarray(loads.x, float).reshape(-1, 2)[:, 0].copy(),
@@ -435,10 +533,12 @@ class FlexibleTrackContact:
                       np.asarray(loads.lateral_offset, float).copy())
         self._f_prev = (self._last[1], self._last[2])
         self._n_last = -1
+        self._step_time = -1.0
         self._snapshot = None
         self._vel_filt = None
         c.rail_state = self._rail_state()
         c.reset()
+        self._r_lin[:] = self._smp[[1, 0, 2]]   # rail motion (v, w, phi) under the wheels at rest
         self._calls = 0
         self._acc_n = 0
         self.static_loads = loads
@@ -516,28 +616,33 @@ class FlexibleTrackContact:
 
         Notes
         -----
-        The track steps on the engine's dt grid. A call at a time off the grid (the engine
-        halved a step whose Newton iteration failed) only evaluates the contact on the current
-        rail state. A call at a grid time that was already stepped (the engine retries a
-        failed step) first restores the track and the coupling to their state before that
-        step, so a retried step is not stepped twice.
+        The track steps once per cell ``[n dt, (n+1) dt)`` of the engine's dt grid, at the
+        first call in the cell (:func:`grid_cell`). Further calls in a cell already stepped
+        (the engine halved a step whose Newton iteration failed, or continues off the grid
+        after such halvings: Exudyn grows the step back after a number of successful steps,
+        wherever it then is) only evaluate the contact on the current rail state, so the
+        track's clock stays within one dt of the engine's. A call at the very time of the
+        call that stepped the track (the engine retries that step) first restores the track
+        and the coupling to their state before that step, so a retried step is not stepped
+        twice.
         """
-        n, on_grid = grid_step(float(t), self.dt)
-        if not on_grid:
+        t = float(t)
+        n = grid_cell(t, self.dt)
+        retry = (self._snapshot is not None and n == self._n_last
+                 and abs(t - self._step_time) <= GRID_TOLERANCE * self.dt)
+        if retry:
+            self._restore(self._snapshot[1])
+            self.retried_steps += 1
+        elif n <= self._n_last:
             self.off_grid_calls += 1
             c = self.contact
             c.rail_state = self._rail_state()
             return c.compute(t, state)
-        if self._snapshot is not None and n <= self._n_last:
-            if n != self._snapshot[0]:
-                raise ModelBuildError(f"the engine went back to step {n}, but the track can only "
-                                      f"roll back to step {self._snapshot[0]}")
-            self._restore(self._snapshot[1])
-            self.retried_steps += 1
         elif self._n_last >= 0 and n > self._n_last + 1:
             raise ModelBuildError(f"the engine skipped steps {self._n_last + 1}..{n - 1} of the track")
         self._snapshot = (n, self._save())
         self._n_last = n
+        self._step_time = t
         if self.options.contact_time is ContactTime.END:
             force, torque = self._compute_end(t, state)
         else:
@@ -557,13 +662,16 @@ class FlexibleTrackContact:
                 self._s_prev.copy(), self._x_next.copy(), self._calls, self._f_prev, self._last,
                 None if self._vel_filt is None else self._vel_filt.copy(),
                 self._acc_fy.copy(), self._acc_fz.copy(), self._acc_e.copy(), self._acc_n,
-                len(self._history.t), len(self._pad_series.t), len(self._probe_series.t))
+                len(self._history.t), len(self._pad_series.t), len(self._probe_series.t),
+                self._kc.copy(), self._r_lin.copy())
 
     def _restore(self, snap):
         tr = self.track
         st = tr.stepper
         (x, st.time, tr.origin, tr.n_shifts, last_loads, s_prev, x_next, self._calls, self._f_prev,
-         self._last, vel, afy, afz, ae, self._acc_n, nh, nps, npr) = snap
+         self._last, vel, afy, afz, ae, self._acc_n, nh, nps, npr, kc, r_lin) = snap
+        self._kc[:] = kc
+        self._r_lin[:] = r_lin
         st.x[:] = x
         if last_loads is not None:
             tr._last_loads = last_loads
@@ -590,12 +698,16 @@ class FlexibleTrackContact:
         s, fy, fz, e = self._last
         first = self._calls == 0
         ds = np.zeros_like(s) if first else s - self._s_prev
-        fy_p, fz_p = self._extrapolated(fy, fz, first)
         x = np.repeat(s + ds, 2)
-        self.track.step(RailLoads(self._rail, x, e, fy_p, fz_p), float(x.max()))
-        self._x_next = x
         c = self.contact
-        c.rail_state = self._rail_state()
+        self._x_next = x
+        implicit = self.options.rail_side_used is RailSide.IMPLICIT
+        if implicit:
+            self._implicit_track_step(t, state, x)      # leaves the rail sample at x in _smp
+        else:
+            fy_p, fz_p = self._extrapolated(fy, fz, first)
+            self.track.step(RailLoads(self._rail, x, e, fy_p, fz_p), float(x.max()))
+        c.rail_state = self._rail_state(sampled=True) if implicit else self._rail_state()
         force, torque = c.compute(t, state)
         s_new, fy_new, fz_new, e_new = self._wheel_loads()
         self._f_prev = (fy, fz)
@@ -604,6 +716,86 @@ class FlexibleTrackContact:
         self._calls += 1
         self._time = float(t)
         return force, torque
+
+    def _implicit_track_step(self, t, state, x):
+        """RailSide.IMPLICIT: the track step with the contact load linearised in the rail
+        motion under the wheels, ``rail_iterations`` times (Newton), see :class:`RailSide`.
+
+        The contact is evaluated on the predicted vehicle state and the rails at ``t_n``
+        (sampled at the wheels' predicted positions ``x``), the end-of-step rail motion under
+        the wheels solved with that load and its stiffness
+        (:meth:`NewmarkStepper.local_response`: element data only, no pass over the track),
+        then the contact again on that motion, and so on; the last load completes the track
+        step (:meth:`MovingWindowTrack.finish_step`).
+        """
+        c = self.contact
+        tr = self.track
+        st = tr.stepper
+        b = self._implicit_buffers()
+        tr.begin_step(float(x.max()))
+        np.subtract(x, tr.origin, out=b.xl)
+        c.rail_state = self._rail_state()
+        c.compute(t, state)
+        self._update_rail_contact()
+        n_it = self.options.rail_iterations_used
+        h = b.h
+        gen, r, load = b.gen, b.r, b.load
+        for it in range(n_it):
+            if b.views:
+                c.rail_load_resultants(b.res)
+                fy, fz, e = b.res_flat
+            else:
+                _, fy, fz, e = self._wheel_loads()
+            gen[0] = fy
+            gen[1] = fz
+            np.multiply(e, fz, out=gen[2])
+            gen[2] -= h * fy
+            if b.compiled:
+                st.local_response_into(tr.mapper, self._rail, b.xl, gen, self._kc, self._r_lin, r, load)
+            else:
+                r[:], load[:] = st.local_response(tr.mapper, self._rail, b.xl, gen, self._kc, self._r_lin)
+            if it < n_it - 1:
+                smp = self._smp
+                smp[0] = r[1]
+                smp[1] = r[0]
+                smp[2] = r[2]
+                c.rail_state = self._rail_state(sampled=True)
+                c.compute(t, state)
+                self._update_rail_contact()
+        tr.finish_step(self._rail, x, load, out=self._smp)
+
+    def _implicit_buffers(self):
+        b = getattr(self, "_impl", None)
+        if b is not None and b.track is self.track and b.contact is self.contact:
+            return b
+        from types import SimpleNamespace
+        n = 2 * self.n_wheelsets
+        c = self.contact
+        views = hasattr(c, "rail_load_resultants") and hasattr(c, "rail_load_buffers")
+        res = np.zeros((3, self.n_wheelsets, 2))
+        st = self.track.stepper
+        b = SimpleNamespace(track=self.track, contact=c, xl=np.zeros(n), gen=np.zeros((3, n)),
+                            r=np.zeros((3, n)), load=np.zeros((3, n)), res=res,
+                            res_flat=res.reshape(3, n), views=views,
+                            h=float(self.track.mapper.kgeo[2]),
+                            compiled=(st.backend is Backend.NUMBA
+                                      and self.track.mapper.backend is Backend.NUMBA))
+        self._impl = b
+        return b
+
+    def _update_rail_contact(self):
+        """Contact stiffness and rail motion under the wheels of the evaluation just made."""
+        smp = self._smp                    # the sample the contact was given: w, v, phi rows
+        self._r_lin[0] = smp[1]
+        self._r_lin[1] = smp[0]
+        self._r_lin[2] = smp[2]
+        kc = self.contact.rail_contact_stiffness(self.track.mapper.kgeo[2],
+                                                 self._kc.reshape(self.n_wheelsets, 2, 3, 3))
+        if not self.track.model.lateral:
+            kc[..., 0, :] = 0.0            # laterally rigid rails: vertical stiffness only
+            kc[..., :, 0] = 0.0
+            kc[..., 2, :] = 0.0
+            kc[..., :, 2] = 0.0
 
     def _compute_start(self, t, state):
         """ContactTime.START: the contact on the track at ``t_n``, then the track step."""
@@ -782,6 +974,17 @@ class FlexibleTrackContact:
              "reason": "force-callback coupling (one call per engine step; a retried engine step "
                        "rolls the track back); convergence with dt tested "
                        "(tests/integration/test_flexible_coupling.py)", "unconfirmed": False},
+            {"key_path": "track.coupling.rail_side", "value": o.rail_side_used.value,
+             "reason": ("contact on the predicted vehicle and the rails at t_n, then the track step "
+                        "with that load linearised in the rail motion under the wheel (Hertz "
+                        "stiffness 3N/(2 delta)), then the contact again on the rails at t_n+1"
+                        if o.rail_side_used is RailSide.IMPLICIT else
+                        "contact load on the rails extrapolated, no stiffness correction"),
+             "unconfirmed": False},
+            {"key_path": "track.coupling.rail_iterations", "value": str(o.rail_iterations_used),
+             "reason": "track steps per engine step, each linearised about the last rail motion "
+                       "(implicit rail side; 2 reproduce the dt = 2.5e-5 s flange forces at 1e-4 s)",
+             "unconfirmed": False},
             {"key_path": "track.coupling.substeps", "value": str(o.substeps),
              "reason": "track advanced every n-th vehicle step with averaged loads", "unconfirmed": False},
             {"key_path": "track.coupling.load_height", "value": f"{self.h:g} m above the torsion centre",
@@ -806,7 +1009,8 @@ class FlexibleTrackContact:
                            "n_dofs": int(tr.n_dofs), "lateral": bool(tr.model.lateral),
                            "rail_element_length [m]": float(ts.rail_element_length or tr.mapper.L)},
                 "time_step [s]": float(tr.stepper.dt), "substeps": o.substeps,
-                "contact_time": o.contact_time.value,
+                "contact_time": o.contact_time.value, "rail_side": o.rail_side_used.value,
+                "rail_iterations": o.rail_iterations_used,
                 "retried_steps": int(self.retried_steps),
                 "off_grid_calls": int(self.off_grid_calls),
                 "integrator": "Newmark average acceleration (beta 1/4, gamma 1/2)",

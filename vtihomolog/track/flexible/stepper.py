@@ -37,6 +37,14 @@ from vtihomolog.track.flexible.assembly import PHI, RV, RW, V, W
 from vtihomolog.track.flexible.structure import TrackModel
 
 
+#: Truncation of the columns of ``K_eff^-1`` at the rail DOFs used to add the contact loads to
+#: the unloaded step (:meth:`NewmarkStepper.finish_step`): entries below this fraction of the
+#: column's largest are dropped. The one-step response decays along the rail (0.2 m decay
+#: length at dt = 1e-4 s on a 0.6 m sleeper track): 1e-9 keeps ~240 of 3375 entries per column
+#: of the CRTS II window and changes the step by < 1e-8 of the load's own displacement.
+GREEN_TOLERANCE = 1e-9
+
+
 class Backend(enum.Enum):
     """Implementation of the track time step, load scatter and sampling."""
 
@@ -405,6 +413,11 @@ class NewmarkStepper:
         M, C, K = sp.csc_matrix(M), sp.csc_matrix(C), sp.csc_matrix(K)
         self.M, self.C, self.K = M, C, K
         keff = (K + self.a1 * C + self.a0 * M).tocsc()
+        self._keff = keff
+        self._flex = None
+        self._green = None       # truncated columns of K_eff^-1 at the rail DOFs
+        self._uf = None          # unloaded end-of-step displacement (begin_step)
+        self._rhs_free = None
         self._solve = _factorise(keff, any_bandwidth=backend is Backend.NUMBA)
         self._Mr, self._Cr = M.tocsr(), C.tocsr()
         self._C_has = self._Cr.nnz > 0
@@ -515,6 +528,247 @@ class NewmarkStepper:
         self.step(f)
         return mapper.sample_array(self.u, self.v, rail, x, out)
 
+    def element_flexibility(self, mapper: PointMapper) -> np.ndarray:
+        """Blocks of ``K_eff^-1`` over the rail DOFs of each element (one-step flexibility).
+
+        Parameters
+        ----------
+        mapper : PointMapper
+            Mapper of the model these matrices belong to (two rails).
+
+        Returns
+        -------
+        ndarray (ne, 20, 20)
+            ``F[e]`` = rows and columns of ``K_eff^-1`` [m/N, ...] at the DOFs of element e:
+            per rail (0, then 1) w, rw, w, rw (vertical bending), v, rv, v, rv (lateral
+            bending), phi, phi (torsion); zero where the model has no such DOF
+            (vertical-only). Computed once (one substitution per rail DOF) and cached.
+
+        Notes
+        -----
+        ``B F[e] B^T`` is the displacement at the points of element e caused by unit point
+        loads there within one Newmark step, the ``D`` of
+        :func:`~vtihomolog.track.flexible._kernel.implicit_point_step`.
+        """
+        if self._flex is None:
+            self._rail_inverse(mapper)
+        return self._flex
+
+    def _rail_inverse(self, mapper: PointMapper) -> None:
+        """Columns of ``K_eff^-1`` at the rail DOFs: element blocks (:meth:`element_flexibility`)
+        and the columns truncated to ``|value| > GREEN_TOLERANCE max|column|`` (sparse, for
+        the load update of :meth:`finish_step`)."""
+        J = element_block_dofs(mapper)                     # (ne, 20), -1: no DOF
+        ne = J.shape[0]
+        dofs = np.unique(J[J >= 0])
+        col = np.full(self.n, -1, np.int64)
+        col[dofs] = np.arange(dofs.size)
+        flex = np.zeros((ne, 20, 20))
+        ptr = np.zeros(dofs.size + 1, np.int64)
+        idx_parts, val_parts = [], []
+        chunk = 256
+        for c0 in range(0, dofs.size, chunk):
+            cols = dofs[c0:c0 + chunk]
+            E = np.zeros((self.n, cols.size))
+            E[cols, np.arange(cols.size)] = 1.0
+            X = np.asarray(self._solve(E))
+            keep = np.abs(X) > GREEN_TOLERANCE * np.abs(X).max(axis=0)
+            for q in range(cols.size):
+                rows = np.flatnonzero(keep[:, q])
+                idx_parts.append(rows)
+                val_parts.append(X[rows, q])
+                ptr[c0 + q + 1] = ptr[c0 + q] + rows.size
+            for e in range(ne):
+                rows = J[e]
+                ok = rows >= 0
+                for b in range(20):
+                    j = rows[b]
+                    if j < 0 or not (c0 <= col[j] < c0 + cols.size):
+                        continue
+                    flex[e, ok, b] = X[rows[ok], col[j] - c0]
+        self._flex = np.ascontiguousarray(flex)
+        self._green = (col, ptr, np.ascontiguousarray(np.concatenate(idx_parts), np.int64),
+                       np.ascontiguousarray(np.concatenate(val_parts), float))
+
+    def begin_step(self) -> None:
+        """First part of a step with loads linearised in the rail motion: the end-of-step
+        displacement without loads, ``uf = K_eff^-1 (M (...) + C (...))`` (state unchanged).
+
+        Then :meth:`local_response` (any number of times) and :meth:`finish_step`.
+        """
+        if self._uf is None:
+            self._uf = np.zeros(self.n)
+        if self.backend is Backend.NUMBA:
+            if self._k.free_step(*self._kargs, self.x, self._work, self._buf, self._uf) != self._k.OK:
+                self._diverged()
+            return
+        n = self.n
+        u, v, a = self.x[:n], self.x[n:2 * n], self.x[2 * n:]
+        rhs = self._Mr @ (self.a0 * u + self.a2 * v + self.a3 * a)
+        if self._C_has:
+            rhs += self._Cr @ (self.a1 * u + self.a4 * v + self.a5 * a)
+        self._uf[:] = self._solve(rhs)
+        self._rhs_free = rhs
+        if not np.isfinite(self._uf.sum()):
+            self._diverged()
+
+    def local_response(self, mapper: PointMapper, rail, x, gen, kc, r_lin):
+        """Rail motion at the load points at the end of the step begun by :meth:`begin_step`,
+        for loads linearised in it.
+
+        Parameters
+        ----------
+        mapper : PointMapper
+            Mapper of the model these matrices belong to.
+        rail : array_like of int
+            Rail index per load (0 or 1).
+        x : array_like
+            Abscissa per load in model coordinates [m].
+        gen : array_like (3, n_loads)
+            Load on the rail at ``r = r_lin``: lateral force [N], vertical force [N], torque
+            about the rail axis [N m] (:func:`generalised_loads`).
+        kc : array_like (n_loads, 3, 3)
+            Contact stiffness on the rail in (v, w, phi) [N/m, N/rad, N m/rad]: the load is
+            ``gen - kc (r - r_lin)``.
+        r_lin : array_like (3, n_loads)
+            Rail motion (v, w, phi) the load is linearised about [m, m, rad].
+
+        Returns
+        -------
+        r : ndarray (3, n_loads)
+            Rail motion (v, w, phi) at the points at the end of the step [m, m, rad].
+        load : ndarray (3, n_loads)
+            The load on the rail for that motion, ``gen - kc (r - r_lin)`` [N, N, N m]
+            (give it to :meth:`finish_step`).
+
+        Notes
+        -----
+        ``Backend.NUMBA``: from the element blocks of ``K_eff^-1``
+        (:meth:`element_flexibility`) only (:func:`~vtihomolog.track.flexible._kernel.
+        local_response`: Sherman-Morrison-Woodbury on the constant factor; points in
+        different elements - different wheelsets - are not coupled within one step, the
+        one-step flexibility decaying over ~0.2 m on a 0.6 m sleeper track at dt = 1e-4 s);
+        ``Backend.NUMPY``: the reference, a sparse direct solve of the stiffened system with
+        all couplings.
+        """
+        rail = np.ascontiguousarray(rail, dtype=np.int64)
+        x = np.ascontiguousarray(x, dtype=float)
+        npt = x.shape[0]
+        gen = np.ascontiguousarray(gen, dtype=float).reshape(3, npt)
+        kc = np.ascontiguousarray(kc, dtype=float).reshape(npt, 3, 3)
+        r_lin = np.ascontiguousarray(r_lin, dtype=float).reshape(3, npt)
+        r = np.empty((3, npt))
+        load = np.empty((3, npt))
+        if self.backend is Backend.NUMBA and mapper.backend is Backend.NUMBA:
+            self.local_response_into(mapper, rail, x, gen, kc, r_lin, r, load)
+            return r, load
+        Bp = point_rows(mapper, rail, x)                   # (3 npt, n) sparse
+        Kb = sp.block_diag([kc[p] for p in range(npt)], format="csr")
+        g = gen + np.einsum("pab,bp->ap", kc, r_lin)
+        A = (self._keff + Bp.T @ Kb @ Bp).tocsc()
+        u = spla.spsolve(A, self._rhs_free + Bp.T @ g.T.ravel())
+        r[:] = (Bp @ u).reshape(npt, 3).T
+        load[:] = g - np.einsum("pab,bp->ap", kc, r)
+        return r, load
+
+    def local_response_into(self, mapper: PointMapper, rail, x, gen, kc, r_lin, r, load) -> None:
+        """:meth:`local_response` into given arrays, compiled path only, without conversions
+        (the per-step call of the coupling: int64 ``rail``, C-contiguous float arrays of the
+        documented shapes)."""
+        k = self._k
+        if self._flex is None:
+            self._rail_inverse(mapper)
+        st = k.local_response(mapper.kidx_w, mapper.kidx_v, mapper.kidx_phi, mapper.kcoef, mapper.kgeo,
+                              rail, x, self._uf, self._flex, gen, kc, r_lin, r, load)
+        if st == k.NOT_FINITE:
+            self._diverged()
+        if st != k.OK:
+            mapper.raise_status(st, rail, x)
+
+    def finish_step(self, mapper: PointMapper, rail, x, load, out: np.ndarray | None = None) -> np.ndarray:
+        """Complete the step begun by :meth:`begin_step` with generalised point loads.
+
+        Parameters
+        ----------
+        mapper, rail, x
+            As :meth:`local_response`.
+        load : array_like (3, n_loads)
+            Load on the rail per point [N, N, N m] (the ``load`` of :meth:`local_response`).
+        out : ndarray (8, n_loads) or None
+            Receives the rail motion at the points after the step.
+
+        Returns
+        -------
+        ndarray (8, n_loads)
+            Rows of :meth:`PointMapper.sample_array`.
+        """
+        rail = np.ascontiguousarray(rail, dtype=np.int64)
+        x = np.ascontiguousarray(x, dtype=float)
+        npt = x.shape[0]
+        load = np.ascontiguousarray(load, dtype=float).reshape(3, npt)
+        if out is None:
+            out = np.empty((8, npt))
+        if self.backend is Backend.NUMBA and mapper.backend is Backend.NUMBA:
+            k = self._k
+            if self._flex is None:
+                self._rail_inverse(mapper)
+            st = k.loaded_update(self._f, self._kargs[13], self.x, self._uf, *self._green,
+                                 mapper.kidx_w, mapper.kidx_v, mapper.kidx_phi, mapper.kcoef,
+                                 mapper.kgeo, rail, x, load, out)
+            if st == k.NOT_FINITE:
+                self._diverged()
+            mapper.raise_status(st, rail, x)
+            self.time += self.dt
+            return out
+        n = self.n
+        f = point_rows(mapper, rail, x).T @ load.T.ravel()
+        u_new = self._uf + self._solve(f)
+        if not np.isfinite(u_new.sum()):
+            self._diverged()
+        st = self.x
+        u, v, a = st[:n], st[n:2 * n], st[2 * n:]
+        a_new = self.a0 * (u_new - u) - self.a2 * v - self.a3 * a
+        v += self.dt * ((1.0 - self.gamma) * a + self.gamma * a_new)
+        a[:] = a_new
+        u[:] = u_new
+        self.time += self.dt
+        return mapper.sample_array(self.u, self.v, rail, x, out)
+
+    def step_point_loads_implicit(self, mapper: PointMapper, rail, x, gen, kc, r_n, r_nm1,
+                                  z_out: np.ndarray | None = None,
+                                  out: np.ndarray | None = None) -> np.ndarray:
+        """One step with point loads whose contact stiffness is taken implicitly.
+
+        The load on the rail is ``gen - kc (r_{n+1} - 2 r_n + r_{n-1})``: the extrapolated
+        contact load corrected by the stiffness times the second difference of the rail
+        motion at the point (:meth:`begin_step`, :meth:`local_response` with ``r_lin = 2 r_n
+        - r_{n-1}``, :meth:`finish_step`).
+
+        Parameters
+        ----------
+        mapper, rail, x, gen, kc
+            As :meth:`local_response` ([m], [N, N, N m], [N/m, N/rad, N m/rad]).
+        r_n, r_nm1 : array_like (3, n_loads)
+            Rail motion (v, w, phi) at the points in the last two steps [m, m, rad].
+        z_out : ndarray (3, n_loads) or None
+            Receives ``kc r_{n+1}`` [N, N, N m].
+        out : ndarray (8, n_loads) or None
+            Receives the rail motion at the points after the step.
+
+        Returns
+        -------
+        ndarray (8, n_loads)
+            Rows of :meth:`PointMapper.sample_array`.
+        """
+        npt = np.asarray(x).shape[0]
+        kc = np.ascontiguousarray(kc, dtype=float).reshape(npt, 3, 3)
+        r_lin = 2.0 * np.asarray(r_n, float).reshape(3, npt) - np.asarray(r_nm1, float).reshape(3, npt)
+        self.begin_step()
+        r, load = self.local_response(mapper, rail, x, gen, kc, r_lin)
+        if z_out is not None:
+            z_out[:] = np.einsum("pab,bp->ap", kc, r)
+        return self.finish_step(mapper, rail, x, load, out)
+
     def step_reference(self, f: np.ndarray) -> None:
         """:meth:`step` by the numpy/scipy reference path."""
         n = self.n
@@ -531,6 +785,79 @@ class NewmarkStepper:
         a[:] = a_new
         u[:] = u_new
         self.time += self.dt
+
+
+def element_block_dofs(mapper: PointMapper) -> np.ndarray:
+    """DOF indices of the 20 block slots of each element (-1: none), shape (ne, 20).
+
+    Slots per rail (0, then 1): w, rw, w, rw, v, rv, v, rv, phi, phi (the layout of
+    :meth:`NewmarkStepper.element_flexibility`).
+    """
+    if mapper.n_rails != 2:
+        raise ModelBuildError("the implicit rail side needs a two-rail model")
+    ne = mapper.ne
+    J = np.full((ne, 20), -1, np.int64)
+    for r in range(2):
+        J[:, 10 * r:10 * r + 4] = mapper.kidx_w[r]
+        if mapper.lateral:
+            J[:, 10 * r + 4:10 * r + 8] = mapper.kidx_v[r]
+            J[:, 10 * r + 8:10 * r + 10] = mapper.kidx_phi[r]
+    return J
+
+
+def point_rows(mapper: PointMapper, rail, x) -> sp.csr_matrix:
+    """Sparse map from the DOF vector to (v, w, phi) at rail points, shape (3 n_points, n).
+
+    Row ``3 p + (0, 1, 2)`` gives v [m], w [m], phi [rad] at point p (rail ``rail[p]``,
+    model abscissa ``x[p]`` [m]) through the element shape functions, as
+    :meth:`PointMapper.sample_array`; its transpose distributes generalised point loads.
+    """
+    rail = np.asarray(rail, np.int64)
+    x = np.asarray(x, float)
+    J = element_block_dofs(mapper)
+    s = (x - mapper.x0) / mapper.L
+    if np.any((s < -1e-9) | (s > mapper.ne + 1e-9)):
+        raise ModelBuildError("a point is outside the modelled track section")
+    e = np.minimum(s.astype(np.int64), mapper.ne - 1)
+    xi = s - e
+    pw = np.vstack([np.ones_like(xi), xi, xi * xi, xi ** 3]).T          # (npt, 4)
+    rows, cols, vals = [], [], []
+    for p in range(x.size):
+        c0 = 10 * rail[p]
+        nw = pw[p] @ mapper.kcoef[0]
+        for k in range(4):
+            rows.append(3 * p + 1); cols.append(J[e[p], c0 + k]); vals.append(nw[k])
+        if mapper.lateral:
+            nv = pw[p] @ mapper.kcoef[2]
+            for k in range(4):
+                rows.append(3 * p); cols.append(J[e[p], c0 + 4 + k]); vals.append(nv[k])
+            rows += [3 * p + 2, 3 * p + 2]
+            cols += [J[e[p], c0 + 8], J[e[p], c0 + 9]]
+            vals += [1.0 - xi[p], xi[p]]
+    n = mapper.model.n_dofs
+    return sp.csr_matrix((vals, (rows, cols)), shape=(3 * x.size, n))
+
+
+def generalised_loads(fy, fz, lateral_offset, head_height: float) -> np.ndarray:
+    """Rail point loads as (lateral force, vertical force, torque about the rail axis).
+
+    Parameters
+    ----------
+    fy, fz : array_like
+        Lateral (+y) and vertical (+z) force on the rail [N].
+    lateral_offset : array_like
+        Lateral position of the vertical force from the torsion centre, +y [m].
+    head_height : float
+        Height of the lateral force above the torsion centre [m].
+
+    Returns
+    -------
+    ndarray (3, n)
+        ``fy`` [N], ``fz`` [N], ``e fz - h fy`` [N m] (the torque of :func:`scatter_loads`).
+    """
+    fy = np.asarray(fy, float)
+    fz = np.asarray(fz, float)
+    return np.vstack([fy, fz, np.asarray(lateral_offset, float) * fz - head_height * fy])
 
 
 def static_solution(model: TrackModel, f: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ import scipy.sparse.linalg as spla
 from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import ModelBuildError
 from vtihomolog.track.flexible.stepper import (Backend, NewmarkStepper, PointMapper, RailLoads, RailState,
-                                               rail_state_of)
+                                               generalised_loads, point_rows, rail_state_of)
 from vtihomolog.track.flexible.structure import build_track_model
 
 #: Default window: cells behind/ahead of the vehicle are set by these lengths [m]
@@ -159,7 +159,7 @@ class MovingWindowTrack:
         # removed; front: a new one). Newmark's average-acceleration rule carries an acceleration
         # inconsistent with the equations of motion as an undamped Nyquist-frequency error, and
         # repeated shifts pump it up; so the acceleration is made consistent after each shift.
-        f = self.load_vector(self._last_loads) if self._last_loads is not None else np.zeros(n)
+        f = self._last_load_vector()
         an = self._lu_m.solve(f - self._C @ vn - self.model.K @ un)
         st.set_state(un, vn, an)
         self.n_shifts += 1
@@ -183,6 +183,18 @@ class MovingWindowTrack:
     def load_vector(self, loads: RailLoads) -> np.ndarray:
         loc = RailLoads(loads.rail, self.local(loads.x), loads.lateral_offset, loads.fy, loads.fz)
         return self.mapper.load_vector(loc)
+
+    def place(self, s_reference: float) -> None:
+        """Put the vehicle reference at track coordinate ``s_reference`` [m] on the anchor.
+
+        For the start of a run only (before the first shift): the contact's track coordinates
+        of the wheelsets (projections of their positions on the alignment) differ from the
+        nominal ones the window was built with wherever the track is curved, and the first
+        :meth:`step` must not find the reference behind the anchor.
+        """
+        if self.n_shifts:
+            raise ModelBuildError("the window can only be placed before it has moved")
+        self.origin = float(s_reference) - self.anchor
 
     def initialise(self, loads: RailLoads) -> None:
         """Start from the static deflection under ``loads`` (absolute coordinates), at rest."""
@@ -227,6 +239,74 @@ class MovingWindowTrack:
                                             loads.lateral_offset, loads.fy, loads.fz, out)
         self._last_loads = loads
         return res
+
+    def begin_step(self, s_reference: float | None = None) -> None:
+        """Start a step whose loads are linearised in the rail motion (implicit rail side).
+
+        Follows ``s_reference`` [m] (as :meth:`step`), then
+        :meth:`NewmarkStepper.begin_step`; continue with :meth:`local_response` and
+        :meth:`finish_step`.
+        """
+        if s_reference is not None:
+            self.follow(s_reference)
+        self.stepper.begin_step()
+
+    def local_response(self, loads: RailLoads, kc, r_lin):
+        """Rail motion under the loads at the end of the step begun by :meth:`begin_step`.
+
+        Parameters
+        ----------
+        loads : RailLoads
+            Contact loads at ``r = r_lin`` (absolute coordinates) [N], [m].
+        kc : array_like (n_loads, 3, 3)
+            Contact stiffness on the rail in (v, w, phi) [N/m, N/rad, N m/rad]
+            (:meth:`vtihomolog.contact.wheel_rail.WheelRailContact.rail_contact_stiffness`).
+        r_lin : array_like (3, n_loads)
+            Rail motion (v, w, phi) under the loads the loads belong to [m, m, rad].
+
+        Returns
+        -------
+        r, load : ndarray (3, n_loads)
+            Rail motion (v, w, phi) at the end of the step [m, m, rad] and the load on the
+            rail then, ``gen - kc (r - r_lin)`` [N, N, N m]
+            (:meth:`NewmarkStepper.local_response`).
+        """
+        gen = generalised_loads(loads.fy, loads.fz, loads.lateral_offset, float(self.mapper.kgeo[2]))
+        return self.stepper.local_response(self.mapper, loads.rail, self.local(loads.x), gen, kc, r_lin)
+
+    def finish_step(self, rail, x, load, out: np.ndarray | None = None) -> np.ndarray:
+        """Complete the step with generalised loads (the ``load`` of :meth:`local_response`).
+
+        Parameters
+        ----------
+        rail : array_like of int
+            Rail index per load.
+        x : array_like
+            Absolute track coordinate per load [m].
+        load : array_like (3, n_loads)
+            Lateral force [N], vertical force [N], torque about the rail axis [N m].
+        out : ndarray (8, n_loads) or None
+
+        Returns
+        -------
+        ndarray (8, n_loads)
+            Rail motion at the load points after the step (rows of :meth:`sample_array`).
+        """
+        res = self.stepper.finish_step(self.mapper, rail, self.local(x), load, out)
+        # for the next shift's consistent acceleration (converted there: shifts are rare)
+        self._last_loads = (np.array(rail, np.int64), np.array(x, float), np.array(load, float))
+        return res
+
+    def _last_load_vector(self) -> np.ndarray:
+        """Nodal load vector of the loads of the last step (RailLoads, or generalised point
+        loads ``(rail, x, load)`` of :meth:`finish_step`) [N, N m]."""
+        last = self._last_loads
+        if last is None:
+            return np.zeros(self.stepper.n)
+        if isinstance(last, RailLoads):
+            return self.load_vector(last)
+        rail, x, load = last
+        return np.asarray(point_rows(self.mapper, rail, self.local(x)).T @ load.T.ravel()).ravel()
 
     def sample_array(self, rail, s, out: np.ndarray | None = None) -> np.ndarray:
         """Rail motion at absolute track coordinates s [m] as an (8, n) array.

@@ -1,0 +1,75 @@
+"""Flange contact on the flexible track: the implicit rail side converges with the step size.
+
+Case: the detailed LRV (seed 003, lrv_magalhaes2016) entering the R 150 m curve of
+mountain_3km at 50 km/h on the CRTS II slab (s = 1493-1503 m: the leading outer wheels
+w1r, w3r run on the gauge corner / flange root, the contact point jumping between them).
+Reference: the same run at a quarter (long test) or half (default suite) of the step. The
+outputs compared are those EN 14363 works with: the 200 Hz window-mean lateral force Y and wheel
+load Q of the flanging wheels (mean, standard deviation, maximum).
+
+Measured (session 3, ``python benchmarks/bench_run.py`` stretch): Y max 15.96 / 15.97 / 16.17
+kN (w1r) and 16.32 / 16.44 / 16.80 kN (w3r) at dt = 1e-4 / 5e-5 / 2.5e-5 s; the explicit rail
+side at 1e-4 s stopped on a 1.1 mm penetration after 0.75 s and with one Newton iteration less
+(RailSide.IMPLICIT, rail_iterations 1) Y max was 23 kN (+43 %). Tolerances: mean 1 %, maximum
+4 %, standard deviation 12 % (the 200 Hz sampling of the contact-point jumps; measured 7-9 %).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from vtihomolog.simulate import run_case
+from vtihomolog.track.flexible.coupling import ContactTime, CouplingOptions, RailSide
+from vtihomolog.track.track_loader import load_track
+
+FLANGING = ("w1r", "w3r")
+
+
+def _run(dt, distance, **coupling):
+    tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
+    opts = CouplingOptions(contact_time=ContactTime.END, **coupling)
+    return run_case("lrv_magalhaes2016", tr, 50 / 3.6, "detailed", None, dt=dt, start=1500.0,
+                    distance=distance, settle_time=0.5, track_coupling=opts)
+
+
+def _stats(res):
+    df = res.to_pandas()
+    out = {}
+    for w in FLANGING:
+        for q in ("Y", "Q"):
+            x = df[f"{w}.{q} [N]"].to_numpy()
+            out[(w, q)] = (x.mean(), x.std(), x.max())
+    return out
+
+
+def _compare(a, b, mean_tol=0.01, max_tol=0.04, std_tol=0.12):
+    for key in a:
+        (ma, sa, xa), (mb, sb, xb) = a[key], b[key]
+        assert abs(ma - mb) <= mean_tol * abs(mb), (key, "mean", ma, mb)
+        assert abs(xa - xb) <= max_tol * abs(xb), (key, "max", xa, xb)
+        if key[1] == "Y":
+            assert abs(sa - sb) <= std_tol * sb, (key, "std", sa, sb)
+
+
+def test_flange_forces_at_1e4_match_half_the_step():
+    coarse, fine = _run(1e-4, 4.0), _run(5e-5, 4.0)
+    assert coarse.success and fine.success
+    a, b = _stats(coarse), _stats(fine)
+    assert max(v[2] for k, v in a.items() if k[1] == "Y") > 12e3   # flange contact happened
+    _compare(a, b)
+
+
+@pytest.mark.long
+def test_flange_forces_at_1e4_match_a_quarter_of_the_step_and_explicit_fails():
+    coarse, fine = _run(1e-4, 10.0), _run(2.5e-5, 10.0)
+    assert coarse.success and fine.success
+    _compare(_stats(coarse), _stats(fine))
+    # the physics of the correction: without it the same run stops on a penetration
+    explicit = _run(1e-4, 10.0, rail_side=RailSide.EXPLICIT)
+    assert not explicit.success and "penetration" in explicit.message
+    # and one track step per engine step (no Newton iteration) is far off
+    single = _stats(_run(1e-4, 10.0, rail_iterations=1))
+    ref = _stats(fine)
+    assert single[("w1r", "Y")][2] > 1.2 * ref[("w1r", "Y")][2]
