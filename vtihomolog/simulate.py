@@ -60,7 +60,16 @@ middle lies in ``[t_k - T/2, t_k + T/2)``. This is an anti-aliasing filter (box 
 ``|H| = |sinc(f T)|``: 0.98 at 20 Hz, <= 0.11 at 180-220 Hz for T = 5 ms): instantaneous
 200 Hz samples fold the wheelset-on-Hertz-spring resonance (100-250 Hz) below 20 Hz, where
 the EN 14363 20 Hz low-pass cannot remove it, and made the filtered Q depend on dt
-(docs/performance.md section 4). Every
+(docs/performance.md section 4).
+
+Retried engine steps: the engine retries a step whose Newton iteration fails from the same state
+with half the step and calls the providers again for every attempt. One
+:class:`~vtihomolog.engine.state.StepClock`, registered as the first provider, works out the
+start and size of every attempt and whether it repeats a rejected one; the predictor uses the
+true step sizes, the window means weigh every accepted step by its length and drop rejected
+attempts (before, a retried step's forces were added twice and halved steps counted as full
+ones: up to 2.4 kN, 10 % of Q0, in a 5 ms window of the detailed LRV). The counts are in the
+metadata (``step_control``). Every
 :data:`STOP_CHECK_EVERY` steps it asks the contact for a stop (derailment, penetration,
 non-finite loads) and passes it to the engine (``EngineModel.request_stop``). With the
 end-of-step contact coupling (:class:`StepPredictor`, default) the contact outputs belong to the
@@ -333,7 +342,12 @@ class RunResult:
     simulated_time : float
         Simulated time including the settling phase [s].
     solver : dict
-        Solver figures: ``steps``, ``newton_iterations``, ``jacobian_updates``.
+        Solver figures: ``steps`` (simulated time / dt, as the engine reports it),
+        ``newton_iterations``, ``jacobian_updates`` (absent if the engine returned nothing), and
+        from the run's step clock ``attempts`` (pre-step calls), ``accepted_steps``,
+        ``retried_steps`` (attempts the engine rejected and retried with half the step) and
+        ``halved_steps`` (accepted steps shorter than dt) [-]; the same with times in the
+        metadata's ``step_control``.
     """
 
     success: bool
@@ -682,11 +696,19 @@ class StepPredictor:
     fraction : float
         Prediction horizon theta as a fraction of the step [-], in [0, 1.5]; 1 (default) predicts
         to the end of the step, which removes the lag to first order.
+    clock : vtihomolog.engine.state.StepClock or None
+        The run's step clock (registered before this provider): the horizon is then
+        ``fraction`` times the size of the ATTEMPTED step and the acceleration is the backward
+        difference over the last ACCEPTED step, so halved and retried engine steps are predicted
+        right. None: every call is taken as a new step of ``dt`` (once-per-step callers that
+        never retry, e.g. tests).
 
     Notes
     -----
-    With ``H = fraction * dt`` and the accelerations estimated by the backward difference of the
-    velocities of the last two calls (``a = (v_n - v_{n-1}) / dt``, zero on the first call):
+    With ``H = fraction * h_n`` (``h_n`` the size of the attempted step; ``dt`` without a clock)
+    and the accelerations estimated by the backward difference of the velocities at the start
+    of the last two accepted steps (``a = (v_n - v_{n-1}) / h_{n-1}``, zero on the first call;
+    a retried attempt starts from the same ``v_n`` and keeps ``v_{n-1}``):
     ``x = x_n + v_n H + a H^2 / 2``, ``v = v_n + a H``, ``R = exp(H [omega_n + alpha H / 2]x) R_n``,
     ``omega = omega_n + alpha H``. Prediction of the interface state in partitioned (staggered)
     time integration: Felippa C.A., Park K.C., Farhat C. (2001) Partitioned analysis of coupled
@@ -700,7 +722,7 @@ class StepPredictor:
     Valid only for once-per-step calls (``ForceCoupling.PRE_STEP``).
     """
 
-    def __init__(self, provider, dt: float, fraction: float = 1.0):
+    def __init__(self, provider, dt: float, fraction: float = 1.0, clock=None):
         if not (dt > 0 and math.isfinite(dt)):
             raise DefinitionError(f"dt must be > 0 s, got {dt!r}")
         if not (0.0 <= fraction <= 1.5):
@@ -710,11 +732,26 @@ class StepPredictor:
         self.dt = float(dt)
         self.fraction = float(fraction)
         self.h = self.fraction * float(dt)
+        self.clock = clock
         self._prev_v = None
         self._prev_w = None
+        self._last_v = None
+        self._last_w = None
         self._buf = None
         self._kernel = None
         self.use_numba = True
+
+    def _horizon(self) -> tuple[float, float, bool]:
+        """``(H, c, shift)``: prediction horizon [s], coefficient of ``v_n - v_{n-1}`` in the
+        predicted velocity [-] and whether the start state is new (the previous call's step
+        was accepted)."""
+        ck = self.clock
+        if ck is None:
+            return self.h, self.fraction, True
+        hh = self.fraction * ck.step_size
+        # a = (v_n - v_{n-1}) / h_{n-1} with the true size of the last accepted step
+        c = hh / ck.last_step if ck.last_step > 0.0 else 0.0
+        return hh, c, not ck.is_retry
 
     def predict(self, state):
         """The predicted state of the provider's bodies (other rows of the returned arrays are
@@ -725,28 +762,38 @@ class StepPredictor:
                                     state.velocity.copy(), state.angular_velocity.copy())
             self._prev_v = state.velocity[i].copy()
             self._prev_w = state.angular_velocity[i].copy()
+            self._last_v = self._prev_v.copy()
+            self._last_w = self._prev_w.copy()
             self._kernel = _predict_kernel() if self.use_numba else None
+        h, th, shift = self._horizon()
         b = self._buf
         b.time = state.time
         if self._kernel is not None:
             self._kernel(i, state.position, state.rotation, state.velocity, state.angular_velocity,
-                         self._prev_v, self._prev_w, self.h, self.fraction, b.position,
-                         b.rotation, b.velocity, b.angular_velocity)
+                         self._prev_v, self._prev_w, self._last_v, self._last_w, shift, h, th,
+                         b.position, b.rotation, b.velocity, b.angular_velocity)
             return b
-        h, th = self.h, self.fraction
         v, w = state.velocity[i], state.angular_velocity[i]
-        # a = (v_n - v_{n-1}) / dt: the predicted velocity v_n + a H = v_n + theta (v_n - v_{n-1})
+        if shift:
+            # a new start state: the previous call's start state becomes v_{n-1}; a retried
+            # step keeps both (its start state is the rejected attempt's)
+            self._prev_v[:] = self._last_v
+            self._prev_w[:] = self._last_w
+            self._last_v[:] = v
+            self._last_w[:] = w
+        # a = (v_n - v_{n-1}) / h_{n-1}: the predicted velocity v_n + a H = v_n + c (v_n - v_{n-1})
         vp = v + th * (v - self._prev_v)
         wp = w + th * (w - self._prev_w)
         b.position[i] = state.position[i] + (0.5 * h) * (v + vp)    # x + v H + a H^2 / 2
         b.rotation[i] = rotation_increment(0.5 * (w + wp), h) @ state.rotation[i]
         b.velocity[i] = vp
         b.angular_velocity[i] = wp
-        self._prev_v[:] = v
-        self._prev_w[:] = w
         return b
 
     def compute(self, t: float, state):
+        if self.clock is not None and self.clock.time != t:
+            raise ModelBuildError("the step clock was not advanced for this call: register the "
+                                  "StepClock as the first force provider")
         return self.provider.compute(t, self.predict(state))
 
 
@@ -782,17 +829,21 @@ def _predict_kernel():
         return None
 
     @njit(cache=True)
-    def kernel(idx, pos, rot, vel, om, prev_v, prev_w, h, th, out_pos, out_rot, out_vel, out_om):
+    def kernel(idx, pos, rot, vel, om, prev_v, prev_w, last_v, last_w, shift, h, th, out_pos,
+               out_rot, out_vel, out_om):
         for k in range(idx.size):
             b = idx[k]
             wm = np.empty(3)
             for j in range(3):
+                if shift:
+                    prev_v[k, j] = last_v[k, j]
+                    prev_w[k, j] = last_w[k, j]
+                    last_v[k, j] = vel[b, j]
+                    last_w[k, j] = om[b, j]
                 vp = vel[b, j] + th * (vel[b, j] - prev_v[k, j])
                 wp = om[b, j] + th * (om[b, j] - prev_w[k, j])
                 out_pos[b, j] = pos[b, j] + 0.5 * h * (vel[b, j] + vp)
                 wm[j] = 0.5 * (om[b, j] + wp)
-                prev_v[k, j] = vel[b, j]
-                prev_w[k, j] = om[b, j]
                 out_vel[b, j] = vp
                 out_om[b, j] = wp
             nw = math.sqrt(wm[0] * wm[0] + wm[1] * wm[1] + wm[2] * wm[2])
@@ -821,13 +872,21 @@ def _predict_kernel():
 # ============================================================================= recording
 
 class OutputWindowMean:
-    """Means of a per-step signal over output windows centred on the sample times.
+    """Time-weighted means of a per-step signal over output windows centred on the sample times.
 
-    The value passed for the step starting at ``tt`` is taken as constant over
-    ``[tt, tt + dt]`` (the staggered coupling holds the contact forces constant over a step);
-    it belongs to the window of sample ``k`` if the middle of the step lies in
-    ``[t_k - T/2, t_k + T/2)``, ``t_k = t_start + k T``. Steps before ``t_start - T/2`` are
+    The value passed for the step ``[tt, tt + h)`` is taken as constant over that step (the
+    staggered coupling holds the contact forces constant over a step); window ``k`` is
+    ``[t_k - T/2, t_k + T/2)``, ``t_k = t_start + k T``, and its mean is
+    ``sum_i w_ik F_i / sum_i w_ik`` with ``w_ik`` the length of the overlap of step ``i`` with the
+    window [s]: the exact mean of the piecewise-constant signal over the window. On the plain
+    ``n dt`` grid (window edges on the grid) a step lies in the window that holds its middle and
+    every step weighs ``dt``, the plain mean of the steps. Steps before ``t_start - T/2`` are
     ignored.
+
+    Retried engine steps: the engine may reject an attempted step (Newton failure) and attempt
+    it again from the same start with half the size. The last value added is held back until
+    the next :meth:`add` commits it; :meth:`retract` drops it (the attempt was rejected), so a
+    rejected attempt contributes nothing and a halved step weighs its own length.
 
     Parameters
     ----------
@@ -836,7 +895,7 @@ class OutputWindowMean:
     period : float
         Output period T [s].
     dt : float
-        Time step [s].
+        Nominal time step [s]: the step length of :meth:`add` calls that give none.
 
     Notes
     -----
@@ -847,58 +906,120 @@ class OutputWindowMean:
     Discrete-Time Signal Processing, 3rd ed., Pearson, chapter 4; the closed form above is the
     Fourier transform of the rectangular window of width T). It attenuates 0.98 at f = 0.1/T
     (20 Hz at 200 Hz) and <= 0.11 for |f - 1/T| <= 0.1/T, the band that folds below 20 Hz.
+    The time weighting is that integral (the mean value of a step function over an interval)
+    when the steps are of unequal length.
     """
+
+    #: overlaps shorter than this fraction of a step are round-off of the accumulated engine
+    #: time at a window edge, not a share of the step [-]
+    EDGE_TOLERANCE = 1e-6
 
     def __init__(self, t_start: float, period: float, dt: float):
         if not (period > 0 and dt > 0):
             raise DefinitionError(f"period and dt must be > 0 s, got {period!r}, {dt!r}")
         self.t_start, self.period, self.dt = float(t_start), float(period), float(dt)
         self._win: int | None = None
-        self._acc: np.ndarray | None = None
-        self._n = 0
-        self._means: dict[int, np.ndarray] = {}
+        self._acc: list | None = None
+        self._w = 0.0
+        self._means: dict[int, tuple] = {}
+        self._pending: tuple | None = None
+        self.retracted = 0
 
-    def add(self, tt: float, *values) -> None:
-        """Add the values of the step that starts at ``tt`` [s] (arrays of any unit; the
-        number and shapes fixed over the run)."""
-        j = math.floor((tt + 0.5 * self.dt - self.t_start) / self.period + 0.5)
+    def add(self, tt: float, *values, step: float | None = None) -> None:
+        """Add the values of the step ``[tt, tt + step)`` [s] (arrays of any unit; the number
+        and shapes fixed over the run). ``step`` None: ``dt``. The previous value added is
+        committed now (unless :meth:`retract` dropped it)."""
+        h = self.dt if step is None else float(step)
+        if not h > 0:
+            raise DefinitionError(f"step length must be > 0 s, got {step!r}")
+        self._commit()
+        self._pending = (float(tt), h, tuple(np.array(v, float) for v in values))
+
+    def retract(self) -> None:
+        """Drop the value added last (its engine step attempt was rejected)."""
+        if self._pending is not None:
+            self._pending = None
+            self.retracted += 1
+
+    def _commit(self) -> None:
+        p = self._pending
+        if p is None:
+            return
+        self._pending = None
+        tt, h, values = p
+        T = self.period
+        tol = self.EDGE_TOLERANCE * h
+        # window k holds u = (t - t_start) / T + 1/2 in [k, k + 1)
+        j0 = math.floor((tt + tol - self.t_start) / T + 0.5)
+        j1 = math.floor((tt + h - tol - self.t_start) / T + 0.5)
+        if j1 <= j0:
+            self._put(j0, h, values)
+            return
+        for j in range(j0, j1 + 1):         # a step across a window edge (off the dt grid)
+            lo = max(tt, self.t_start + (j - 0.5) * T)
+            hi = min(tt + h, self.t_start + (j + 0.5) * T)
+            if hi - lo > tol:
+                self._put(j, hi - lo, values)
+
+    def _put(self, j: int, w: float, values) -> None:
         if j != self._win:
             self._close()
             self._win = j
         if self._acc is None:
-            self._acc = [np.array(v, float) for v in values]
+            self._acc = [w * v for v in values]
         else:
             for a, v in zip(self._acc, values):
-                a += v
-        self._n += 1
+                a += w * v
+        self._w += w
 
     def _close(self) -> None:
-        if self._n and self._win is not None and self._win >= 0:
-            self._means[self._win] = tuple(a / self._n for a in self._acc)
+        if self._w > 0 and self._win is not None and self._win >= 0:
+            self._means[self._win] = tuple(a / self._w for a in self._acc)
         self._acc = None
-        self._n = 0
+        self._w = 0.0
 
     def means(self) -> dict[int, tuple]:
         """Sample index -> tuple of the window means (one per array passed to :meth:`add`);
-        the last, still open window: the mean so far."""
+        the last, still open window: the mean so far (with the value added last, which a
+        later :meth:`retract` can still drop)."""
+        saved = (self._win, None if self._acc is None else [a.copy() for a in self._acc],
+                 self._w, dict(self._means), self._pending)
+        self._commit()
         out = dict(self._means)
-        if self._n and self._win is not None and self._win >= 0:
-            out[self._win] = tuple(a / self._n for a in self._acc)
+        if self._w > 0 and self._win is not None and self._win >= 0:
+            out[self._win] = tuple(a / self._w for a in self._acc)
+        self._win, self._acc, self._w, self._means, self._pending = saved
         return out
 
 
 class _Recorder:
     """Force provider without force: samples the outputs at the output rate.
 
-    Registered after the contact provider, so it is called once per step after it, with the
-    state at the start of the step; it also polls the contact's stop check every step.
+    Registered after the contact provider, so it is called once per engine step attempt after
+    it, with the state at the start of the step; it also polls the contact's stop check every
+    :data:`STOP_CHECK_EVERY` calls. Step starts and sizes come from the run's
+    :class:`~vtihomolog.engine.state.StepClock` (``clock``; registered before every provider):
+
+    * the force window means weigh every accepted step by its length and drop a rejected
+      attempt (:class:`OutputWindowMean`);
+    * sample ``k`` is taken at the first call whose start time is at or after its time stamp
+      ``n_k dt`` (``n_k`` the first grid index at or after ``t_k``, the stamps of the plain
+      grid): the state is then that of a time within one step after the stamp, also when
+      halved steps left the engine's times off the ``n dt`` grid; a sample taken at an attempt
+      that is then rejected is taken again at the retry (same state; the contact outputs of the
+      accepted attempt).
+
+    Without a ``clock`` the recorder keeps its own, fed by its own calls (pre-step coupling:
+    the call's time is the end of the attempted step). ``step_offset`` is no longer used (the
+    clock knows the start of the step); it is kept for callers.
     """
 
     def __init__(self, engine, contact, vehicle: Vehicle, track: Track, speed: float,
                  t_start: float, period: float, s_ref0: float, frame_origin, frame_rotation,
                  progress: Callable | None = None, checkpoint: Callable | None = None,
                  checkpoint_interval: float = 0.0, dt: float = 1e-4, step_offset: int = 0,
-                 stop_check_every: int = STOP_CHECK_EVERY, average_forces: bool = True):
+                 stop_check_every: int = STOP_CHECK_EVERY, average_forces: bool = True,
+                 clock=None):
         from vtihomolog.track.alignment import FrameTable
         B = len(vehicle.bodies)
         self.bodies = np.zeros(0, int)
@@ -940,6 +1061,16 @@ class _Recorder:
             hasattr(contact, "force_buffers")
         self._buffers = None
         self._window = OutputWindowMean(t_start, period, dt)
+        if clock is None:
+            from vtihomolog.engine.state import StepClock
+            clock = StepClock(dt)
+            self._own_clock = True
+        else:
+            self._own_clock = False
+        self.clock = clock
+        self._stamp_n = self._stamp_index(self.next_time)
+        # (attempt number, state to undo) of the sample taken last, to retake it at a retry
+        self._last_sample = None
 
     def _pack(self, out: dict) -> np.ndarray:
         """The contact outputs of one sample as one row in the order of ``contact_columns``."""
@@ -965,28 +1096,63 @@ class _Recorder:
             s = s + (d[0] * ch + d[1] * sh) / (1.0 - f.curvature[0] * lat)
         return float(min(max(s, 0.0), self.L))
 
+    def _stamp_index(self, t_k: float) -> int:
+        """Grid index of the time stamp of the sample due at ``t_k`` [s]: the first ``n`` with
+        ``n dt >= t_k`` (1 ns tolerance, the stamps of the plain grid)."""
+        return int(math.ceil((t_k - 1e-9) / self.dt))
+
     def compute(self, t: float, state):
-        tt = (round(float(state.time) / self.dt) + self.step_offset) * self.dt
+        ck = self.clock
+        if self._own_clock:
+            ck.advance(t)
+        elif ck.time != t:
+            raise ModelBuildError("the step clock was not advanced for this call: register the "
+                                  "StepClock as the first force provider")
+        t0 = ck.start
         self._calls += 1
         if self._check is not None and self.stop is None and self._calls % self.stop_check_every == 0:
-            info = self._check(tt)
+            info = self._check(t0)
             if info is not None:
-                self.stop = StopInfo(info.reason, tt, self.project(state, tt), info.detail)
+                self.stop = StopInfo(info.reason, t0, self.project(state, t0), info.detail)
                 self.engine.request_stop(self.stop)
         if self.average_forces:
-            self._accumulate(tt)
-        if tt >= self.next_time - 1e-9:
+            self._accumulate()
+        if ck.is_retry and self._last_sample is not None and self._last_sample[0] == ck.attempts - 1:
+            self._undo_sample()
+        if t0 >= self._stamp_n * self.dt - 1e-3 * self.dt:
+            tt = self._stamp_n * self.dt
+            undo = (self._k, self.next_time, self._stamp_n, self.s_last, self.t_last)
             self.record(tt, state)
+            self._last_sample = (ck.attempts, undo)
             while self.next_time <= tt + 1e-9:
                 self._k += 1
                 self.next_time = self.t_start + self._k * self.period
+            self._stamp_n = self._stamp_index(self.next_time)
         return self._zero
 
-    def _accumulate(self, tt: float) -> None:
-        """Add this step's contact forces to the mean of the output window they fall in."""
+    def _undo_sample(self) -> None:
+        """Remove the sample taken at the attempt the engine rejected (it is taken again)."""
+        _, (k, nxt, stamp, s_last, t_last) = self._last_sample
+        for rows in self.rows.values():
+            if rows:
+                rows.pop()
+        self._k, self.next_time, self._stamp_n, self.s_last, self.t_last = k, nxt, stamp, s_last, t_last
+        self._last_sample = None
+
+    def _accumulate(self) -> None:
+        """Add this attempt's contact forces to the mean of the output window they fall in,
+        dropping those of the attempt the engine rejected."""
         if self._buffers is None:
             self._buffers = self.contact.force_buffers()
-        self._window.add(tt, *self._buffers)
+        ck = self.clock
+        if ck.is_retry:
+            self._window.retract()
+        self._window.add(ck.start, *self._buffers, step=ck.step_size)
+
+    def finish(self, last_accepted: bool) -> None:
+        """End of the run: drop the forces of the last attempt if the engine rejected it."""
+        if not last_accepted and self.average_forces:
+            self._window.retract()
 
     def output_rows(self) -> np.ndarray:
         """The contact outputs of all samples, shape (n, columns); with ``average_forces`` the
@@ -1331,6 +1497,12 @@ def build_metadata(case: RunCase, engine_versions: dict, contact, irregularities
                      "settle_time [s]": case.settings.settle_time,
                      "initial_lateral_offset [m]": case.initial_lateral_offset,
                      "max_step_halvings [-]": MAX_STEP_HALVINGS,
+                     # the flexible-track window asked for (run_case track_coupling, campaign
+                     # run.options.track_window); None: the defaults (flexible_track.window
+                     # holds the window used)
+                     "track_window [m]": (None if case.settings.track_coupling is None else
+                                          {k: float(getattr(case.settings.track_coupling, k))
+                                           for k in TRACK_WINDOW_FIELDS}),
                      "end_margin": f"{END_MARGIN:g} m + {100 * END_TRAVEL_FRACTION:g} % of the travel",
                      "contact_coupling": ("once per step, at the end-of-step predicted state"
                                           if case.settings.contact_predictor
@@ -1692,6 +1864,7 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
     from vtihomolog.contact.wheel_rail import WheelRailContact
     from vtihomolog.engine import (BodyState, EngineOptions, ForceCoupling, build_vehicle_model,
                                    engine_version)
+    from vtihomolog.engine.state import StepClock
     from vtihomolog.track.track_loader import track_irregularities
 
     vehicle, trk, settings, speed = case.vehicle, case.track, case.settings, case.speed
@@ -1751,8 +1924,13 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
         pos[:, 2] += track_provider.vertical_offsets(vehicle, body_index)
     model.set_initial_state(pos, R, vel, om)
     wrc.reset()
+    # the one place that works out the start and size of each engine step attempt (retried and
+    # halved steps); called first, every later provider of this run reads it
+    clock = StepClock(settings.dt)
+    model.add_force_provider(clock)
     if settings.contact_predictor and model.options.coupling is ForceCoupling.PRE_STEP:
-        model.add_force_provider(StepPredictor(track_provider, settings.dt, fraction=1.0))
+        model.add_force_provider(StepPredictor(track_provider, settings.dt, fraction=1.0,
+                                               clock=clock))
     else:
         model.add_force_provider(track_provider)
     for p in extra_providers:
@@ -1832,6 +2010,7 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
                                      "placement_roll [rad]": {vehicle.bodies[w].name: r
                                                               for w, r in roll.items()},
                                      "engine_origin_s [m]": s_origin0,
+                                     "step_control": clock.summary(),
                                      **profile_meta,
                                      **({"flexible_track": track_provider.metadata()}
                                         if flexible else {})})
@@ -1852,7 +2031,7 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
                     checkpoint, settings.checkpoint_interval,
                     dt=settings.dt,
                     step_offset=-1 if model.options.coupling is ForceCoupling.PRE_STEP else 0,
-                    average_forces=settings.output_averaging)
+                    average_forces=settings.output_averaging, clock=clock)
     model.add_force_provider(rec)
 
     total = settings.settle_time + case.duration
@@ -1879,6 +2058,10 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
     wall = _time.perf_counter() - t0
     holder["wall"] = wall
     holder["stop"] = stop
+    # a run that ended normally accepted its last attempt; a stopped one did not complete it
+    # (solver failure, stop requested in the pre-step callback, exception in a callback)
+    clock.finish(stop is None)
+    rec.finish(stop is None)
     if stop is None:
         message = "ok"
     else:
@@ -1887,8 +2070,12 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
     run = assemble(message, stop is None, sensors)
     folder = write_run_folder(out_dir, run) if out_dir is not None else None
     sim_t = float(sensors.end_time) if sensors is not None else float(rec.t_last)
+    steps = clock.summary()
     solver = ({"steps": sensors.steps, "newton_iterations": sensors.newton_iterations,
                "jacobian_updates": sensors.jacobian_updates} if sensors is not None else {})
+    solver.update({"attempts": steps["attempts [-]"], "accepted_steps": steps["accepted_steps [-]"],
+                   "retried_steps": steps["retried_steps [-]"],
+                   "halved_steps": steps["halved_steps [-]"]})
     return RunResult(stop is None, message, stop, folder, run, wall, sim_t, solver)
 
 
@@ -1912,25 +2099,125 @@ def _as_float(value) -> float:
     return float(value)
 
 
+#: fields of the flexible-track window that a campaign sets with ``run.options.track_window``
+#: (:class:`vtihomolog.track.flexible.coupling.CouplingOptions`), all lengths [m]
+TRACK_WINDOW_FIELDS = ("rear_length", "front_length", "absorbing_length")
+
+
+class _OptionError(ValueError):
+    """A bad entry inside a group option: ``key`` is its path below the option."""
+
+    def __init__(self, message: str, key: str | None = None, suggestion: str | None = None):
+        super().__init__(message)
+        self.key = key
+        self.suggestion = suggestion
+
+
+def _length(value, key: str) -> float:
+    """A length [m]: a number in metres or a text with a length unit (``"12 m"``)."""
+    from vtihomolog.definitions.units import to_si
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise _OptionError(f"a length is needed (a number in m or a text like '12 m'), got "
+                           f"{value!r}", key)
+    if isinstance(value, str):
+        try:
+            x = float(to_si(value, "length"))
+        except DefinitionError as exc:
+            raise _OptionError(f"{value!r} is not a length: {exc.reason}", key) from exc
+    else:
+        x = float(value)
+    if not math.isfinite(x):
+        raise _OptionError(f"must be a finite length, got {value!r}", key)
+    return x
+
+
+def track_window_options(value):
+    """The flexible-track window of a campaign's ``run.options.track_window``.
+
+    Parameters
+    ----------
+    value : mapping or tuple of (str, value) pairs
+        Some of :data:`TRACK_WINDOW_FIELDS`: ``rear_length`` and ``front_length`` (track
+        modelled behind the rearmost and ahead of the leading wheelset, absorbing zone included
+        [m]) and ``absorbing_length`` (absorbing zone at each window end [m]); numbers in m or
+        texts with a length unit. Fields not given keep the defaults of
+        :class:`~vtihomolog.track.flexible.coupling.CouplingOptions`.
+
+    Returns
+    -------
+    CouplingOptions
+        With the given window lengths; the other fields at their defaults (the run sets its
+        own ``history_every``, ``contact_time`` and probes).
+
+    Raises
+    ------
+    ValueError
+        (:class:`_OptionError`, with the key below the option and the closest valid field) An
+        unknown field, a value that is not a length, ``absorbing_length < 0``, or a rear or
+        front length not longer than the absorbing zone (the window must keep track outside
+        its absorbing zones; :class:`~vtihomolog.track.flexible.window.MovingWindowTrack`
+        refuses it too).
+    """
+    from vtihomolog.definitions.units import closest
+    from vtihomolog.track.flexible.coupling import CouplingOptions
+    if isinstance(value, tuple) and all(isinstance(p, tuple) and len(p) == 2 for p in value):
+        items = dict(value)
+    elif isinstance(value, dict):
+        items = dict(value)
+    else:
+        raise _OptionError(f"a mapping of {', '.join(TRACK_WINDOW_FIELDS)} in m is needed, got "
+                           f"{value!r}")
+    if not items:
+        raise _OptionError(f"give at least one of {', '.join(TRACK_WINDOW_FIELDS)} [m]")
+    lengths = {}
+    for key, val in items.items():
+        if key not in TRACK_WINDOW_FIELDS:
+            raise _OptionError(f"unknown track window field {key!r}; valid: "
+                               f"{list(TRACK_WINDOW_FIELDS)}", str(key),
+                               closest(str(key), TRACK_WINDOW_FIELDS))
+        lengths[key] = _length(val, key)
+    default = CouplingOptions()
+    full = {k: lengths.get(k, getattr(default, k)) for k in TRACK_WINDOW_FIELDS}
+    if full["absorbing_length"] < 0:
+        raise _OptionError(f"must be >= 0 m, got {full['absorbing_length']:g} m", "absorbing_length")
+    for k in ("rear_length", "front_length"):
+        if not full[k] > full["absorbing_length"]:
+            given = "" if "absorbing_length" in lengths else " (default)"
+            raise _OptionError(f"{k} = {full[k]:g} m must be longer than the absorbing zone "
+                               f"absorbing_length = {full['absorbing_length']:g} m{given}: the "
+                               "window needs track outside its absorbing zones",
+                               k if k in lengths else "absorbing_length")
+    return dataclasses.replace(default, **full)
+
+
 #: ``run.options`` of a campaign that :func:`run_campaign_case` passes on to :func:`run_case`
-#: (SI units: m, s, N; ``track_probes`` as a comma-separated text of track coordinates [m]).
+#: (SI units: m, s, N; ``track_probes`` as a comma-separated text of track coordinates [m];
+#: ``track_window`` a mapping of :data:`TRACK_WINDOW_FIELDS` in m).
 CAMPAIGN_RUN_OPTIONS = {
     "settle_time": _as_float, "start": _as_float, "initial_lateral_offset": _as_float,
     "spectral_radius": _as_float, "checkpoint_interval": _as_float,
     "contact_predictor": _as_bool, "output_averaging": _as_bool,
     "newton_tolerance": _as_float, "newton_relative_tolerance": _as_float,
-    "track_probes": _probe_list,
+    "track_probes": _probe_list, "track_window": track_window_options,
 }
+#: campaign option -> :func:`run_case` keyword, where they differ
+CAMPAIGN_OPTION_KEYWORDS = {"track_window": "track_coupling"}
+#: options that need a flexible track structure
+_FLEXIBLE_ONLY_OPTIONS = ("track_window", "track_probes")
 
 
 def campaign_run_options(case) -> dict:
     """The ``run.options`` of a campaign case as :func:`run_case` keyword arguments.
 
+    ``track_window`` becomes ``track_coupling`` (a
+    :class:`~vtihomolog.track.flexible.coupling.CouplingOptions`, :func:`track_window_options`).
+
     Raises
     ------
     DefinitionError
         An unknown option (the message names the closest valid one) or a value of the wrong
-        kind; the error names the campaign file and the key path ``run.options.<name>``.
+        kind; the error names the campaign file and the key path ``run.options.<name>``
+        (``run.options.track_window.<field>`` inside the window).
     """
     from vtihomolog.definitions.units import closest
 
@@ -1942,17 +2229,32 @@ def campaign_run_options(case) -> dict:
             raise DefinitionError(f"unknown run option {name!r}; valid: {sorted(CAMPAIGN_RUN_OPTIONS)}",
                                   file, f"run.options.{name}", closest(name, CAMPAIGN_RUN_OPTIONS))
         try:
-            out[name] = conv(value)
+            converted = conv(value)
+        except _OptionError as exc:
+            path = f"run.options.{name}" + (f".{exc.key}" if exc.key else "")
+            raise DefinitionError(f"run option {path.split('.', 2)[2]}: {exc}", file, path,
+                                  exc.suggestion) from exc
         except (TypeError, ValueError) as exc:
             raise DefinitionError(f"run option {name} = {value!r}: {exc}", file,
                                   f"run.options.{name}") from exc
+        out[CAMPAIGN_OPTION_KEYWORDS.get(name, name)] = converted
     return out
 
 
 def check_campaign_case(case) -> None:
     """Refuse bad ``run.options`` of a campaign case before simulating (see
-    :func:`campaign_run_options`)."""
+    :func:`campaign_run_options`); ``track_window`` and ``track_probes`` also need a flexible
+    track structure for the case."""
     campaign_run_options(case)
+    names = [n for n, _ in case.settings.options if n in _FLEXIBLE_ONLY_OPTIONS]
+    if names:
+        structure = getattr(case, "structure_file", None) or ""
+        if not is_flexible_structure(structure):
+            raise DefinitionError(
+                f"run option {names[0]} needs a flexible track structure, but run "
+                f"{getattr(case, 'label', case)} is on rigid track (exclude its rigid runs, or "
+                "run them in a campaign without this option)",
+                getattr(case, "campaign_file", None) or None, f"run.options.{names[0]}")
 
 
 def run_campaign_case(case, out_dir) -> None:

@@ -209,7 +209,9 @@ class RunSettings:
     output_rate : float or None
         Sampling rate of the stored signals [Hz] (None: the run function's default).
     options : tuple of (str, value)
-        Further options for the run function, sorted by name (texts, numbers, booleans).
+        Further options for the run function, sorted by name (texts, numbers, booleans, or a
+        group of those stored as a sorted tuple of ``(name, value)`` pairs, e.g.
+        ``track_window``; :func:`option_value` gives it back as a dict).
     """
 
     distance: float | None = None
@@ -219,7 +221,8 @@ class RunSettings:
     options: tuple[tuple[str, Any], ...] = ()
 
     def options_dict(self) -> dict:
-        return dict(self.options)
+        """The options as a dict (groups as dicts)."""
+        return {k: option_value(v) for k, v in self.options}
 
 
 @dataclass(frozen=True)
@@ -373,7 +376,7 @@ class RunCase:
             "standard": self.standard,
             "settings": {"distance": s.distance, "duration": s.duration,
                          "time_step": s.time_step, "output_rate": s.output_rate,
-                         "options": {k: v for k, v in s.options}},
+                         "options": {k: option_value(v) for k, v in s.options}},
         }
 
     # -- loading the definitions --------------------------------------------------------
@@ -621,12 +624,37 @@ def _run_settings(top: Section) -> RunSettings:
         for k, v in opt.data.items():
             if not isinstance(k, str):
                 raise opt.error(f"option names must be texts, got {k!r}")
-            if isinstance(v, float) and not math.isfinite(v):
-                raise opt.error("must be a finite number", k)
-            if not (v is None or isinstance(v, (str, int, float, bool))):
-                raise opt.error(f"an option must be a text, number or true/false, got {v!r}", k)
+            if isinstance(v, Mapping):
+                # a group of settings (e.g. track_window: {rear_length: 12}): one level of
+                # scalars, kept as sorted (name, value) pairs (hashable, order-free)
+                sub = opt.section(k)
+                pairs = []
+                for kk, vv in sub.data.items():
+                    if not isinstance(kk, str):
+                        raise sub.error(f"option names must be texts, got {kk!r}")
+                    _check_option_scalar(sub, kk, vv)
+                    pairs.append((kk, vv))
+                options.append((k, tuple(sorted(pairs))))
+                continue
+            _check_option_scalar(opt, k, v)
             options.append((k, v))
-    return RunSettings(options=tuple(sorted(options)), **kw)
+    return RunSettings(options=tuple(sorted(options, key=lambda kv: kv[0])), **kw)
+
+
+def _check_option_scalar(sec: Section, key: str, value) -> None:
+    if isinstance(value, float) and not math.isfinite(value):
+        raise sec.error("must be a finite number", key)
+    if not (value is None or isinstance(value, (str, int, float, bool))):
+        raise sec.error(f"an option must be a text, number, true/false or a mapping of those, "
+                        f"got {value!r}", key)
+
+
+def option_value(value):
+    """An option value of :attr:`RunSettings.options` as written: a group of settings (stored as
+    sorted ``(name, value)`` pairs) as a dict, anything else unchanged."""
+    if isinstance(value, tuple):
+        return {k: v for k, v in value}
+    return value
 
 
 def _matches(case: RunCase, rule: dict) -> bool:

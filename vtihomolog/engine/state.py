@@ -71,8 +71,10 @@ class ForceProvider(Protocol):
     """A source of user forces evaluated once per time step inside the engine's single callback.
 
     Implementations keep their own state (e.g. the impact velocity of clearance joints) and
-    update it in :meth:`compute`, which the engine calls exactly once per step with the state at
-    the start of the step.
+    update it in :meth:`compute`, which the engine calls once per step attempt with the state at
+    the start of the step. A step whose Newton iteration fails is attempted again from the same
+    state with half the step (another call); :class:`StepClock`, registered first, tells the
+    providers after it the start and size of each attempt and whether it is such a retry.
 
     Attributes
     ----------
@@ -85,6 +87,158 @@ class ForceProvider(Protocol):
     def compute(self, t: float, state: BodyState) -> tuple[np.ndarray, np.ndarray]:
         """Return ``(force[B, 3], torque[B, 3])`` about the centres of mass, global axes [N], [N m]."""
         ...
+
+
+class StepClock:
+    """Start and size of every engine step attempt, and whether it repeats a rejected one.
+
+    The engine retries a time step whose Newton iteration fails with half the step (at most
+    ``vtihomolog.engine.model.MAX_STEP_HALVINGS`` times) and calls the pre-step providers again
+    for every attempt; it does not tell them the step size. This clock is the one place that
+    works both out from the sequence of callback times: register it as the first force
+    provider of the engine and let the other providers read it (they must not keep clocks of
+    their own).
+
+    Parameters
+    ----------
+    dt : float
+        Nominal time step of the run [s], > 0.
+    t0 : float
+        Engine time at the start of the integration [s].
+
+    Attributes
+    ----------
+    time : float
+        Time passed by the engine to the current call: the END of the attempted step [s].
+    start : float
+        Start of the attempted step: the time of the state the providers receive [s].
+    step_size : float
+        Size of the attempted step, ``time - start`` [s].
+    last_step : float
+        Size of the last accepted step (the one that ended at ``start``) [s]; 0 before the first.
+    is_retry : bool
+        The previous attempt was rejected: this call repeats its start state with a smaller step.
+    attempts, rejected, reduced : int
+        Calls so far; attempts found rejected (retried steps); accepted steps shorter than
+        ``dt`` (halved steps) [-].
+    smallest_step : float
+        Smallest accepted step [s] (inf before the first accepted step).
+
+    Notes
+    -----
+    Exudyn 1.13.6 passes the pre-step callback the end time ``t_n + h`` of the step it is about
+    to attempt, with the state still at ``t_n`` (the first call of a run gets ``t = dt``), and,
+    after a failed Newton iteration, attempts the same step again from ``t_n`` with ``h / 2``
+    (``timeIntegration.adaptiveStepDecrease``). So a call whose time is after the previous
+    call's time starts where the previous attempt ended (that attempt was accepted); a call at a
+    time not after the previous one starts where the previous attempt started (that attempt was
+    rejected). Whether the LAST attempt of a run was accepted is known only from how the run
+    ended (:meth:`finish`). After a halving the engine raises the step again by factors of 2
+    once enough steps converged easily (``adaptiveStepRecoverySteps``,
+    ``adaptiveStepRecoveryIterations``), so the step times need not return to the ``n dt``
+    grid: the detailed LRV on mountain_3km (from s = 1500 m, 50 km/h) ran the last 0.685 s of a
+    0.7 s run 0.875 dt off it (observed by logging the callback times).
+    """
+
+    #: the clock only advances the providers' knowledge of time; it applies no load
+    applies_loads = False
+
+    def __init__(self, dt: float, t0: float = 0.0):
+        import math
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+            from vtihomolog.errors import DefinitionError
+            raise DefinitionError(f"dt must be > 0 s, got {dt!r}")
+        self.bodies = np.zeros(0, int)
+        self.dt = float(dt)
+        self.t0 = float(t0)
+        self.time = self.t0
+        self.start = self.t0
+        self.step_size = 0.0
+        self.last_step = 0.0
+        self.is_retry = False
+        self.attempts = 0
+        self.rejected = 0
+        self.reduced = 0
+        self.smallest_step = float("inf")
+        self.finished = False
+        self._end = self.t0
+        self._zero = None
+        # a step shorter than dt by more than round-off of the accumulated time counts as halved
+        self._reduced_below = self.dt * (1.0 - 1e-6)
+
+    def _accept(self) -> None:
+        h = self.step_size
+        self.last_step = h
+        if h < self._reduced_below:
+            self.reduced += 1
+        if h < self.smallest_step:
+            self.smallest_step = h
+
+    def advance(self, t: float) -> None:
+        """Take the engine's time of a new pre-step call (the end of the attempted step) [s].
+
+        Raises
+        ------
+        ModelBuildError
+            The call's time is not after the start of the step it would attempt (an engine
+            that went back further than one step, or a clock fed twice per call).
+        """
+        t = float(t)
+        if self.attempts == 0:
+            start, retry = self.t0, False
+        elif t > self.time:
+            self._accept()             # the previous attempt was accepted
+            start, retry = self.time, False
+        else:
+            self.rejected += 1         # the previous attempt was rejected: same start, smaller step
+            start, retry = self.start, True
+        if not t > start:
+            from vtihomolog.errors import ModelBuildError
+            raise ModelBuildError(f"engine step from t = {start!r} s to t = {t!r} s: the engine "
+                                  "went back before the start of the step (or the step clock is "
+                                  "advanced more than once per call)")
+        self.start, self.is_retry = start, retry
+        self.step_size = t - start
+        self.time = t
+        self.attempts += 1
+
+    def compute(self, t: float, state: BodyState) -> tuple[np.ndarray, np.ndarray]:
+        """Force-provider entry: :meth:`advance` to ``t``; no load (zeros)."""
+        self.advance(t)
+        if self._zero is None or self._zero.shape[0] != state.position.shape[0]:
+            self._zero = np.zeros((state.position.shape[0], 3))
+        return self._zero, self._zero
+
+    def finish(self, last_accepted: bool) -> None:
+        """Classify the last attempt of the run: accepted (the run reached its end or was stopped
+        after a step) or rejected (the engine gave up on it). Idempotent."""
+        if self.finished or self.attempts == 0:
+            self.finished = True
+            self._end = self.start if self.attempts == 0 else self._end
+            return
+        self.finished = True
+        if last_accepted:
+            self._accept()
+            self._end = self.time
+        else:
+            self.rejected += 1
+            self._end = self.start
+
+    @property
+    def accepted(self) -> int:
+        """Accepted steps so far [-] (the current attempt counts once :meth:`finish` says so)."""
+        return self.attempts - self.rejected - (0 if self.finished or self.attempts == 0 else 1)
+
+    def summary(self) -> dict:
+        """The step statistics for a run's metadata (counts [-], times [s])."""
+        return {"nominal_step [s]": self.dt,
+                "attempts [-]": self.attempts,
+                "accepted_steps [-]": self.accepted,
+                "retried_steps [-]": self.rejected,
+                "halved_steps [-]": self.reduced,
+                "smallest_step [s]": (self.smallest_step if self.smallest_step != float("inf")
+                                      else None),
+                "end_time [s]": self._end if self.finished else self.start}
 
 
 # --------------------------------------------------------------------------------------------
