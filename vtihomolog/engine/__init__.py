@@ -27,7 +27,7 @@ with _contextlib.redirect_stdout(_io.StringIO()):
 from vtihomolog.engine.model import (EngineModel, EngineOptions, ForceCoupling,  # noqa: F401
                                      ModalResult, SimulationResult, WheelsetNode,
                                      build_vehicle_model)
-from vtihomolog.engine.state import BodyState, ForceProvider  # noqa: F401
+from vtihomolog.engine.state import BodyState, ForceProvider, StepClock  # noqa: F401
 
 
 def engine_module() -> str:
@@ -49,4 +49,4 @@ def engine_version() -> str:
 
 __all__ = ["engine_version", "engine_module", "CHECKED_ENGINE_VARIABLE", "build_vehicle_model", "EngineModel", "EngineOptions",
            "ForceCoupling", "WheelsetNode", "SimulationResult", "ModalResult", "ForceProvider",
-           "BodyState"]
+           "BodyState", "StepClock"]

@@ -24,7 +24,12 @@ callback, vehicle state at the start of the step ``t_n``):
 
 This is the staggered (explicit, one-step-lagged) coupling of the force callback with the same
 step for both sub-systems: the vehicle carries the contact forces of ``t_n`` over its step, the
-track gets them as its end-of-step load. Its convergence with the step size is tested in
+track gets them as its end-of-step load. With the vehicle state predicted to ``t_{n+1}``
+(``ContactTime.END``, what ``run_case`` uses) the track steps first and, by default, takes the
+contact force implicitly on its side (:class:`RailSide`): the load is linearised in the rail
+motion under the wheels and solved for with the track step, with one Newton iteration, so stiff
+flange contact on the light rail head needs no smaller step; the contact then sees the rails at
+``t_{n+1}``. Its convergence with the step size is tested in
 ``tests/integration/test_flexible_coupling.py``. Optionally the track advances only every
 ``substeps``-th vehicle step with the step ``substeps * dt`` (loads averaged over the
 skipped steps; rail state between track steps linearly extrapolated from the last track state
