@@ -23,8 +23,11 @@ Placement and start
   inside the centre line by the versine), each moving at the run speed along its heading with
   the yaw rate ``v kappa``; wheelsets roll at ``v / r0``.
 * Vertical equilibrium (:func:`place_on_rails`): the suspension is preloaded by the engine for
-  the reference configuration (wheelsets on rigid supports at nominal height); the whole
-  vehicle is lowered rigidly by the offset at which the Hertz forces of the wheel-rail provider
+  the reference configuration (wheelsets on rigid supports at nominal height); each wheelset
+  (with its axleboxes) is first lifted and rolled onto its own rails (both wheels touching,
+  on the contact's geometry with the rail irregularities under it) and the bogie frames and
+  carbodies follow their wheelsets rigidly, as the preloaded suspension would; then the whole
+  vehicle is lowered by the common offset at which the Hertz forces of the wheel-rail provider
   carry the weight (Brent's method on the provider's own force law), and each wheelset is
   rolled so that its two wheels carry equal loads (matters for an offset start on coned
   wheels). The remaining imbalance and the start of steady curving decay in a settling phase
@@ -540,9 +543,91 @@ def _rx(phi: float) -> np.ndarray:
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
+def _ry(theta: float) -> np.ndarray:
+    c, s = math.cos(theta), math.sin(theta)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+class RailPlacement(dict):
+    """Result of :func:`place_on_rails`: wheelset body index -> roll angle [rad] (a dict), plus
+    the wheelset lifts.
+
+    A plain dict of rolls as before, so ``initial_state(..., roll=placement)`` places every
+    wheelset on its own rails without further arguments.
+
+    Attributes
+    ----------
+    lift : dict
+        Wheelset body index -> vertical offset of the wheelset and its axleboxes along its track
+        normal, positive up, relative to the common lowering ``dz`` [m].
+    """
+
+    def __init__(self, roll=(), lift=None):
+        super().__init__(roll)
+        self.lift = {int(k): float(v) for k, v in dict(lift or {}).items()}
+
+
+def _follow_supports(vehicle: Vehicle, local: np.ndarray, Rl: np.ndarray, lift: dict,
+                     roll: dict) -> None:
+    """Move bogie frames and carbodies with the lifts and rolls of their supports (in place).
+
+    ``local`` (B, 3) is each body's position in its own track frame, ``Rl`` (B, 3, 3) its axes
+    relative to that frame; the wheelsets' rows already hold their lift and roll. A body
+    resting on supports (bogie frame on its wheelsets, carbody on its bogie frames,
+    :func:`supporting_bodies`) is moved rigidly about the point ``q`` of the line through its
+    front and rear support centres at its own x: ``q`` moves by the displacement of the
+    support centres interpolated linearly in x, the body rolls by the interpolated roll of the
+    supports and pitches by the slope of the line through their vertical displacements. The
+    body points next to a support centre then move as that support does (a bogie frame rolls
+    and pitches about the axle height, so the axlebox guides keep their position), and the
+    axleboxes turn with their frame's pitch about their axle (the bearing axis). The suspension
+    keeps the preload of the reference configuration up to the twist between two supports
+    rolled differently and, between a carbody and its frames, the difference of their pitches.
+    Frames are done before the carbodies, which rest on the frames' centres as moved.
+    """
+    if not any(lift.get(w, 0.0) or roll.get(w, 0.0) for w in set(lift) | set(roll)):
+        return
+    ref = np.array([b.position for b in vehicle.bodies], float)
+    groups = wheelset_groups(vehicle)
+    disp = {int(w): np.array([0.0, 0.0, float(lift.get(w, 0.0))]) for w in groups}
+    ph = {int(w): float(roll.get(w, 0.0)) for w in groups}
+    sup = supporting_bodies(vehicle)
+    order = [i for i in sup if vehicle.bodies[i].kind is BodyKind.BOGIE_FRAME] + \
+            [i for i in sup if vehicle.bodies[i].kind is BodyKind.CARBODY]
+    for i in order:
+        members = [j for j in sup[i] if j in disp]
+        if not members:
+            continue
+        front = max(members, key=lambda j: ref[j, 0])
+        rear = min(members, key=lambda j: ref[j, 0])
+        span = ref[front, 0] - ref[rear, 0]
+        lam = (ref[i, 0] - ref[rear, 0]) / span if span >= 1e-6 else 1.0
+        d_q = disp[rear] + lam * (disp[front] - disp[rear])
+        phi = ph[rear] + lam * (ph[front] - ph[rear])
+        slope = (disp[front][2] - disp[rear][2]) / span if span >= 1e-6 else 0.0
+        # q: support line at the body's x (track-frame lateral and vertical of the supports)
+        a_q = ref[rear, 1:] + lam * (ref[front, 1:] - ref[rear, 1:])
+        lever = np.array([0.0, ref[i, 1] - a_q[0], ref[i, 2] - a_q[1]])
+        # nose up for a higher front support: a point dx ahead rises by slope * dx
+        Ri = _ry(-math.atan(slope)) @ _rx(phi)
+        d_i = d_q + Ri @ lever - lever
+        local[i] += d_i
+        Rl[i] = Ri
+        disp[i], ph[i] = d_i, phi
+        if vehicle.bodies[i].kind is BodyKind.BOGIE_FRAME and slope != 0.0:
+            # the axleboxes turn with the frame about their axle (the bearing's axis), so the
+            # primary elements between frame and axlebox keep their geometry
+            Ry = _ry(-math.atan(slope))
+            for w in members:
+                for j in groups.get(w, [w])[1:]:
+                    turn = Rl[w] @ Ry @ Rl[w].T
+                    local[j] = local[w] + turn @ (local[j] - local[w])
+                    Rl[j] = Rl[w] @ Ry
+
+
 def initial_state(vehicle: Vehicle, track: Track, s_origin: float, speed: float, dz: float = 0.0,
                   lateral_offset: float = 0.0, frame_origin=None, frame_rotation=None,
-                  roll: dict | None = None):
+                  roll: dict | None = None, lift: dict | None = None):
     """Global pose and velocities of every body placed on the track.
 
     Parameters
@@ -561,7 +646,12 @@ def initial_state(vehicle: Vehicle, track: Track, s_origin: float, speed: float,
         Engine frame in the alignment frame (:func:`engine_frame`); None returns alignment axes.
     roll : dict or None
         Wheelset body index -> roll angle of the wheelset and its axleboxes about the wheelset
-        centre, relative to the track frame (positive lifts the left wheel) [rad].
+        centre, relative to the track frame (positive lifts the left wheel) [rad]. A
+        :class:`RailPlacement` (from :func:`place_on_rails`) also carries the lifts.
+    lift : dict or None
+        Wheelset body index -> vertical offset of the wheelset and its axleboxes along its track
+        normal, positive up, on top of ``-dz`` [m]; None takes ``roll.lift`` if ``roll`` is a
+        :class:`RailPlacement`, else no lift.
 
     Returns
     -------
@@ -574,7 +664,12 @@ def initial_state(vehicle: Vehicle, track: Track, s_origin: float, speed: float,
     Each body sits in the track frame at its own coordinate ``s_b = s_origin + x_b``: position
     ``c(s_b) + R(s_b) (0, y_b, z_b - dz)``, axes ``R(s_b)`` (heading, cant, gradient), velocity
     ``v t(s_b)``, angular velocity ``v kappa(s_b)`` about the vertical plus, for wheelsets, the
-    rolling spin ``v / r0`` about the axle.
+    rolling spin ``v / r0`` about the axle. A wheelset and its axleboxes are raised by their
+    ``lift`` and rolled by their ``roll`` about the (raised) wheelset centre; bogie frames and
+    carbodies follow their supports (:func:`_follow_supports`: a rigid motion about the line
+    of the support centres, with the offset, roll and pitch interpolated from the supports,
+    which keeps the suspension at its reference preload). With no lift and no roll the bodies
+    sit exactly as described first.
     """
     from vtihomolog.track.alignment import track_frame
     B = len(vehicle.bodies)
@@ -587,14 +682,19 @@ def initial_state(vehicle: Vehicle, track: Track, s_origin: float, speed: float,
     local = np.column_stack([np.zeros(B), p_ref[:, 1], p_ref[:, 2] - dz])
     Rl = np.repeat(np.eye(3)[None], B, axis=0)         # body axes relative to the track frame
     groups = wheelset_groups(vehicle)
-    roll = roll or {}
+    if lift is None:
+        lift = getattr(roll, "lift", None)
+    lift = {int(k): float(v) for k, v in dict(lift or {}).items()}
+    roll = {int(k): float(v) for k, v in dict(roll or {}).items()}
     for w, members in groups.items():
-        c = local[w].copy()
-        Rw = _rx(float(roll.get(w, 0.0)))
+        up = np.array([0.0, 0.0, lift.get(w, 0.0)])
+        c = local[w] + up
+        Rw = _rx(roll.get(w, 0.0))
         for j in members:
-            local[j] = c + Rw @ (local[j] - c)
+            local[j] = c + Rw @ (local[j] + up - c)
             Rl[j] = Rw
             local[j, 1] += lateral_offset
+    _follow_supports(vehicle, local, Rl, lift, roll)
     pos = base + np.einsum("bij,bj->bi", Rt, local)
     R = Rt @ Rl
     vel = speed * Rt[:, :, 0]
@@ -1547,9 +1647,85 @@ def static_wheel_loads(vehicle: Vehicle) -> dict[str, float]:
     return {f"w{order[w.wheelset]}{w.side[0]}": float(w.load) for w in res.wheel_loads}
 
 
+def _rail_touch(contact, vehicle, track, s_origin, speed, lateral_offset, frame, state_cls,
+                iterations: int = 40, tol: float = 1e-9) -> tuple[dict, dict]:
+    """Lift and roll of each wheelset at which both its wheels just touch their rails.
+
+    Parameters
+    ----------
+    contact : WheelRailContact
+    vehicle, track, s_origin, speed, lateral_offset, frame, state_cls
+        As for :func:`place_on_rails`.
+    iterations : int
+        Largest number of Newton steps.
+    tol : float
+        Largest remaining normal interpenetration or gap of a wheel [m].
+
+    Returns
+    -------
+    lift : dict
+        Wheelset body index -> vertical offset along its track normal, positive up [m].
+    roll : dict
+        Wheelset body index -> roll angle relative to the track frame [rad].
+
+    Raises
+    ------
+    ModelBuildError
+        A wheel finds no rail below it, or the iteration does not converge.
+
+    Notes
+    -----
+    The contact's own geometry (rail profiles, irregularities, rail displacements, wheel
+    profile, the wheelset's lateral position) gives, per wheel, the largest normal
+    interpenetration ``p`` of the wheel and rail profiles (negative: the gap) and the contact
+    angle ``delta`` there. Raising the wheel by ``dh`` changes ``p`` by ``-dh cos(delta)``
+    (the normal penetration is the vertical overlap times ``cos delta``, see
+    :mod:`vtihomolog.contact.geometry`), so with the left and right corrections
+    ``c = p / cos(delta)`` the Newton step is ``dlift = (c_l + c_r) / 2`` and
+    ``droll = (c_l - c_r) / (2 e)``, ``e`` the lateral distance of the contact points from the
+    wheelset centre (tape-line distance plus the contact position on the wheel profile).
+    """
+    ws = [int(w) for w in np.asarray(contact.bodies, int)]
+    lift = {w: 0.0 for w in ws}
+    roll = {w: 0.0 for w in ws}
+    tape = float(getattr(contact, "tape", 0.5 * float(track.gauge) + 0.035))
+    worst = math.inf
+    for _ in range(iterations):
+        pos, R, vel, om = initial_state(vehicle, track, s_origin, speed, 0.0, lateral_offset,
+                                        *frame, roll=roll, lift=lift)
+        contact.reset()
+        contact.compute(0.0, state_cls(0.0, pos, R, vel, om))
+        out = contact.outputs()
+        found = np.asarray(out["found [-]"], bool)                     # (W, 2, 2)
+        if not np.all(found.any(axis=2)):
+            w, side = np.argwhere(~found.any(axis=2))[0]
+            raise ModelBuildError(f"cannot place the vehicle on the rails: the "
+                                  f"{('left', 'right')[side]} wheel of wheelset "
+                                  f"'{vehicle.bodies[ws[w]].name}' finds no rail below it")
+        pen = np.where(found, np.asarray(out["penetration [m]"], float), -np.inf)
+        k = np.argmax(pen, axis=2)[..., None]
+        p = np.take_along_axis(pen, k, 2)[..., 0]                       # (W, 2)
+        delta = np.take_along_axis(np.asarray(out["contact_angle [rad]"], float), k, 2)[..., 0]
+        u = np.take_along_axis(np.asarray(out["wheel_lateral [m]"], float), k, 2)[..., 0]
+        worst = float(np.max(np.abs(p)))
+        if not math.isfinite(worst):
+            raise ModelBuildError("cannot place the vehicle on the rails: non-finite wheel-rail "
+                                  "interpenetration")
+        if worst <= tol:
+            return lift, roll
+        c = np.clip(p / np.maximum(np.cos(delta), 0.2), -5e-3, 5e-3)
+        e = np.maximum(tape + u, 0.1)
+        for n, w in enumerate(ws):
+            lift[w] += 0.5 * float(c[n, 0] + c[n, 1])
+            roll[w] += float(c[n, 0] - c[n, 1]) / float(e[n, 0] + e[n, 1])
+    raise ModelBuildError(f"cannot place the vehicle on the rails: the wheels do not settle on "
+                          f"their rails (largest gap or overlap {worst:.3g} m after {iterations} "
+                          f"steps)")
+
+
 def place_on_rails(contact, vehicle, track, s_origin, speed, lateral_offset, frame, state_cls,
                    iterations: int = 30, tol: float = 1e-6):
-    """Vertical offset and wheelset rolls at which the vehicle stands on the rails.
+    """Vertical offset and wheelset lifts and rolls at which the vehicle stands on the rails.
 
     Parameters
     ----------
@@ -1566,40 +1742,64 @@ def place_on_rails(contact, vehicle, track, s_origin, speed, lateral_offset, fra
     Returns
     -------
     dz : float
-        Rigid lowering of the vehicle [m].
-    roll : dict
-        Wheelset body index -> roll angle [rad].
+        Common lowering of the vehicle [m].
+    roll : RailPlacement
+        Wheelset body index -> roll angle [rad] (a dict), with ``lift``: wheelset body index ->
+        lift relative to the common lowering [m]. ``initial_state(..., dz, ..., roll=roll)``
+        gives the placed state.
+
+    Raises
+    ------
+    ModelBuildError
+        A wheel finds no rail, or no common lowering within 2 mm up / 5 mm down from the
+        touching position carries the weight.
 
     Notes
     -----
-    The whole vehicle is lowered rigidly by ``dz`` so that the sum of the contact forces carries
-    the weight (Brent's method on ``sum F_z(dz) / (m g) - 1`` with the provider's own Hertz law);
-    each wheelset (with its axleboxes) is rolled so that its two wheels carry equal loads
-    (secant steps on ``Q_left - Q_right``), which matters when the wheelset starts offset on
-    coned or worn wheels, where the rolling radii differ. The per-wheelset load distribution
-    along the vehicle follows from the suspension preloads; its micron-level residual decays in
-    the settling phase.
+    1. Each wheelset (with its axleboxes) is put on its own rails: lifted and rolled until both
+       its wheels just touch them (:func:`_rail_touch`, Newton steps on the contact's own
+       geometry, which includes the vertical irregularities of the two rails at the wheelset,
+       the rail displacements and the lateral position of the wheelset on the rail heads). The
+       bogie frames and carbodies follow their wheelsets (:func:`initial_state`), as the
+       preloaded suspension would. On a track without irregularities every wheelset touches at
+       the same lift and the vehicle stays rigid.
+    2. The whole vehicle is then lowered by the common ``dz`` so that the sum of the contact
+       forces carries the weight (Brent's method on ``sum F_z(dz) / (m g) - 1`` with the
+       provider's own Hertz law); each wheelset is rolled further so that its two wheels carry
+       equal loads (secant steps on ``Q_left - Q_right``), which matters when the wheelset starts
+       offset on coned or worn wheels, where the rolling radii differ.
+
+    The per-wheelset load distribution along the vehicle follows from equal Hertz approaches of
+    all wheelsets instead of the suspension's static distribution, and two wheelsets of a bogie
+    rolled differently twist its primary suspension; this residual decays in the settling phase.
+    A rigid lowering alone fails on irregular track: rail heights under the wheelsets differ by
+    several mm (more than the Hertz approach of ~0.1 mm), so one wheelset carried the whole
+    vehicle or sank mm deep while the others floated.
     """
     from scipy.optimize import brentq
     W = vehicle.total_mass * vehicle.gravity
     B = len(vehicle.bodies)
     ws_contact = np.asarray(contact.bodies, int)
-    roll = {int(w): 0.0 for w in ws_contact}
+    touch, roll = _rail_touch(contact, vehicle, track, s_origin, speed, lateral_offset, frame,
+                              state_cls)
+    h_mean = float(np.mean(list(touch.values())))
+    lift = {w: h - h_mean for w, h in touch.items()}    # the mean goes into the common dz
 
     def forces(dz, rl):
         pos, R, vel, om = initial_state(vehicle, track, s_origin, speed, dz, lateral_offset, *frame,
-                                        roll=rl)
+                                        roll=rl, lift=lift)
         contact.reset()
         F, _ = contact.compute(0.0, state_cls(0.0, pos, R, vel, om))
         q = np.asarray(contact.outputs()["Q [N]"], float)
         return float(np.sum(np.asarray(F).reshape(B, 3)[ws_contact, 2])) / W - 1.0, q
 
     def solve_dz(rl):
-        lo, hi = -2e-3, 5e-3
+        lo, hi = -h_mean - 2e-3, -h_mean + 5e-3
         rlo, rhi = forces(lo, rl)[0], forces(hi, rl)[0]
         if not (rlo < 0 < rhi):
             raise ModelBuildError(f"cannot place the vehicle on the rails: contact force / weight "
-                                  f"- 1 is {rlo:+.3g} raised 2 mm and {rhi:+.3g} lowered 5 mm")
+                                  f"- 1 is {rlo:+.3g} raised 2 mm and {rhi:+.3g} lowered 5 mm "
+                                  f"from the wheelsets touching their rails")
         return float(brentq(lambda d: forces(d, rl)[0], lo, hi, xtol=1e-11, rtol=1e-12))
 
     dz = solve_dz(roll)
@@ -1615,7 +1815,7 @@ def place_on_rails(contact, vehicle, track, s_origin, speed, lateral_offset, fra
             if slope[k] != 0 and np.isfinite(slope[k]):
                 roll[int(w)] -= float(np.clip(imb[k] / slope[k], -2e-3, 2e-3))
         dz = solve_dz(roll)
-    return dz, roll
+    return dz, RailPlacement(roll, lift)
 
 
 def prepare_case(vehicle, track, speed: float, variant: str | None = None, *,
