@@ -7,11 +7,18 @@ Reference: the same run at a quarter (long test) or half (default suite) of the 
 outputs compared are those EN 14363 works with: the 200 Hz window-mean lateral force Y and wheel
 load Q of the flanging wheels (mean, standard deviation, maximum).
 
-Measured (session 3, ``python benchmarks/bench_run.py`` stretch): Y max 15.96 / 15.97 / 16.17
-kN (w1r) and 16.32 / 16.44 / 16.80 kN (w3r) at dt = 1e-4 / 5e-5 / 2.5e-5 s; the explicit rail
-side at 1e-4 s stopped on a 1.1 mm penetration after 0.75 s and with one Newton iteration less
-(RailSide.IMPLICIT, rail_iterations 1) Y max was 23 kN (+43 %). Tolerances: mean 1 %, maximum
-4 %, standard deviation 12 % (the 200 Hz sampling of the contact-point jumps; measured 7-9 %).
+Measured (session 3, ``python benchmarks/bench_run.py`` stretch, 200 Hz window means): Y max
+15.96 / 15.97 / 16.17 kN (w1r) and 16.32 / 16.44 / 16.80 kN (w3r) at dt = 1e-4 / 5e-5 / 2.5e-5
+s; the explicit rail side at 1e-4 s stopped on a 1.1 mm penetration after 0.75 s and with one
+Newton iteration less (RailSide.IMPLICIT, rail_iterations 1) Y max was 23 kN (+43 %). The
+signals compared are low-pass filtered at 20 Hz (the band EN 14363 assesses forces in; the 200
+Hz samples carry the contact-point jumps between gauge corner and flange root, which converge
+slowly). Filtered, 1e-4 vs 2.5e-5 s: means +0.1 %, maxima -1.9 / -2.8 %, standard deviations
+-7 / -9 % (5e-5 s: -5 / -8 %, the least converged quantity). Tolerances: mean 1 %, maximum
+4 %; standard deviation 20 % over the 10 m of the long test only (the default test's 4 m leave
+0.19 s of filtered signal, too short for a spread: the detailed LRV's clearance joints make the
+trajectory sensitive to any change of the Newton path, docs/performance.md, so single samples
+and short-window spreads differ between runs that agree in mean and maximum).
 """
 from __future__ import annotations
 
@@ -20,6 +27,7 @@ import dataclasses
 import numpy as np
 import pytest
 
+from vtihomolog.assess.filters import FilterSpec, FilterType, apply_filter
 from vtihomolog.simulate import run_case
 from vtihomolog.track.flexible.coupling import ContactTime, CouplingOptions, RailSide
 from vtihomolog.track.track_loader import load_track
@@ -34,22 +42,28 @@ def _run(dt, distance, **coupling):
                     distance=distance, settle_time=0.5, track_coupling=opts)
 
 
+LP20 = FilterSpec(FilterType.LOWPASS, f_high=20.0, order=4)
+EDGE = 0.05          # zero-phase filter end transients left out [s]
+
+
 def _stats(res):
     df = res.to_pandas()
+    fs = 1.0 / float(np.median(np.diff(df.index.to_numpy())))
+    n = int(round(EDGE * fs))
     out = {}
     for w in FLANGING:
         for q in ("Y", "Q"):
-            x = df[f"{w}.{q} [N]"].to_numpy()
+            x = apply_filter(df[f"{w}.{q} [N]"].to_numpy(), fs, LP20)[n:-n]
             out[(w, q)] = (x.mean(), x.std(), x.max())
     return out
 
 
-def _compare(a, b, mean_tol=0.01, max_tol=0.04, std_tol=0.12):
+def _compare(a, b, mean_tol=0.01, max_tol=0.04, std_tol=None):
     for key in a:
         (ma, sa, xa), (mb, sb, xb) = a[key], b[key]
         assert abs(ma - mb) <= mean_tol * abs(mb), (key, "mean", ma, mb)
         assert abs(xa - xb) <= max_tol * abs(xb), (key, "max", xa, xb)
-        if key[1] == "Y":
+        if key[1] == "Y" and std_tol is not None:
             assert abs(sa - sb) <= std_tol * sb, (key, "std", sa, sb)
 
 
@@ -65,7 +79,7 @@ def test_flange_forces_at_1e4_match_half_the_step():
 def test_flange_forces_at_1e4_match_a_quarter_of_the_step_and_explicit_fails():
     coarse, fine = _run(1e-4, 10.0), _run(2.5e-5, 10.0)
     assert coarse.success and fine.success
-    _compare(_stats(coarse), _stats(fine))
+    _compare(_stats(coarse), _stats(fine), std_tol=0.20)
     # the physics of the correction: without it the same run stops on a penetration
     explicit = _run(1e-4, 10.0, rail_side=RailSide.EXPLICIT)
     assert not explicit.success and "penetration" in explicit.message
