@@ -44,6 +44,17 @@ the previous step and owns the state that the user functions read.
 This is the default of the engine (``EngineOptions.clearance_coupling =
 ClearanceCoupling.USER_FUNCTION``, vectorised layout): at equal accuracy it was ~5x faster
 than the staggered callback (docs/performance.md).
+
+Force evaluation in a dynamic run (:class:`ForceEvaluation`; the default
+:data:`DEFAULT_EVALUATION` is USER_FUNCTION): with :attr:`ForceEvaluation.PRE_NEWTON`, instead
+of Exudyn calling the
+force user function with ``q`` and ``q_t`` converted to Python lists, the engine's
+pre-Newton-residual callback (called by Exudyn right before every residual, with the state of
+that residual) computes the same forces from the live system vectors in one compiled call
+(:func:`clearance_item_forces`) and writes them into the item's ``forceVector``; the item's
+``forceUserFunction`` is switched off for the run and restored afterwards (the statics and the
+linearisation still call it). Same forces bit for bit, same trajectories
+(tests/unit/test_clearance_pre_newton.py).
 """
 from __future__ import annotations
 
@@ -59,8 +70,8 @@ from vtihomolog.engine.providers import (NODE_EP, NODE_RXYZ, body_state_row, gat
                                          generalized_loads)
 from vtihomolog.errors import ModelBuildError
 from vtihomolog.joints.clearance import clearance_joint_arrays
-from vtihomolog.joints._kernel import (ClearanceKernel, packed_arrays, slice_contact_geometry,
-                                       slice_contact_load)
+from vtihomolog.joints._kernel import (GEO_SIZE, ClearanceKernel, clearance_kernel, packed_arrays,
+                                       slice_contact_geometry, slice_contact_load)
 
 
 class UserFunctionLayout(enum.Enum):
@@ -68,6 +79,17 @@ class UserFunctionLayout(enum.Enum):
 
     PER_JOINT = "per_joint"      # one item (user function) per joint
     VECTORISED = "vectorised"    # one item for all joints
+
+
+class ForceEvaluation(enum.Enum):
+    """How Exudyn gets the clearance forces of a user-function item during a dynamic run."""
+
+    PRE_NEWTON = "pre_newton"          # the engine's pre-Newton-residual callback writes them
+    # into the item's forceVector from the live coordinates (one compiled call per residual;
+    # needs JacobianMode.COMPILED)
+    USER_FUNCTION = "user_function"    # Exudyn calls the item's forceUserFunction with q, q_t
+    # as Python lists (also the only way with JacobianMode.NUMERICAL, whose differences call
+    # it); default (DEFAULT_EVALUATION)
 
 
 class JacobianMode(enum.Enum):
@@ -80,6 +102,11 @@ class JacobianMode(enum.Enum):
 #: Jacobian of :func:`add_clearance_user_functions` when its ``jacobian`` argument is None
 #: (the engine's call); set to :attr:`JacobianMode.NUMERICAL` to compare with Exudyn's own.
 DEFAULT_JACOBIAN = JacobianMode.COMPILED
+#: force evaluation of :func:`add_clearance_user_functions` when its ``evaluation`` argument is
+#: None and the Jacobian is the compiled one (with the numerical one it is always
+#: USER_FUNCTION). USER_FUNCTION: PRE_NEWTON is bitwise the same but measured only 2-5 % faster
+#: on the detailed LRV run (docs/performance.md, "Vehicle step"), below the bar for a default
+DEFAULT_EVALUATION = ForceEvaluation.USER_FUNCTION
 #: central-difference steps of the compiled Jacobian: coordinates [m], [-], [rad] and their
 #: rates [m/s], [1/s], [rad/s]; see :func:`clearance_force_jacobian`
 STEP_COORDINATE = 1.0e-8
@@ -187,15 +214,15 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
         body_state_row(bmap[b, 0], X, XD, b, R0T, pos, rot, vel, om)
     out[:, :] = 0.0
     load = np.zeros(9)
-    geo0 = np.zeros(7)
-    geo = np.zeros(7)
+    geo0 = np.zeros((1, GEO_SIZE))
+    geo = np.zeros((1, GEO_SIZE))
     gi = np.zeros(7)
     gj = np.zeros(7)
     n_contact = 0
     for k in range(S):
         bi = igeo[k, 0]
         bj = igeo[k, 1]
-        if not slice_contact_geometry(k, fgeo, igeo, pos, rot, geo0):
+        if not slice_contact_geometry(k, fgeo, igeo, pos, rot, geo0, 0):
             continue
         n_contact += 1
         for side in range(2):
@@ -218,12 +245,12 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
                             XD[b, c] = x0 + sgn * h
                         body_state_row(bmap[b, 0], X, XD, b, R0T, pos, rot, vel, om)
                         if lvl == 0:
-                            if slice_contact_geometry(k, fgeo, igeo, pos, rot, geo):
-                                slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, load)
+                            if slice_contact_geometry(k, fgeo, igeo, pos, rot, geo, 0):
+                                slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, 0, load)
                             else:
                                 load[:] = 0.0
                         else:        # rates only: the geometry is the unperturbed one
-                            slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo0, load)
+                            slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo0, 0, load)
                         _body_generalized(bmap[bi, 0], X, bi, load, 1.0, 3, gi)
                         _body_generalized(bmap[bj, 0], X, bj, load, -1.0, 6, gj)
                         if lvl == 0:
@@ -237,6 +264,53 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
                             out[bmap[bj, 1 + r], col] += w * gj[r]
             body_state_row(bmap[b, 0], X, XD, b, R0T, pos, rot, vel, om)
     return n_contact
+
+
+@njit(cache=True, nogil=True)
+def clearance_item_forces(q, v, qref, bmap, R0T, wmap, bodies, fgeo, igeo, iv, pos, rot, vel,
+                          om, force, torque, new_iv, diag, out):  # pragma: no cover - compiled
+    """Generalised clearance forces of one item from the system coordinates (numba).
+
+    The work of the force user function (:meth:`_Group.force`) in one compiled call:
+    :func:`~vtihomolog.engine.providers.gather_body_state`,
+    :func:`~vtihomolog.joints._kernel.clearance_kernel` and
+    :func:`~vtihomolog.engine.providers.generalized_loads`, the same operations on the same
+    numbers (so the same result bit for bit).
+
+    Parameters
+    ----------
+    q, v : ndarray (N,)
+        System ODE2 coordinates relative to the reference [m], [-], [rad] and their rates.
+    qref : ndarray (N,)
+        System reference coordinates.
+    bmap : ndarray (B, 8) of int64
+        Body map of ``gather_body_state`` with **system** coordinate indices.
+    R0T : ndarray (B, 3, 3)
+        Node axes -> vehicle-aligned body axes [-].
+    wmap : ndarray (B, 12) of int64
+        Map of ``generalized_loads``: item-local indices into ``out``, system indices of the
+        rotation coordinates into ``q``.
+    bodies : ndarray (B,) of int64
+        ``arange(B)``.
+    fgeo, igeo : ndarray
+        Slice data of :func:`vtihomolog.joints._kernel.packed_arrays`.
+    iv : ndarray (S,)
+        Stored (frozen) impact velocities [m/s].
+    pos, rot, vel, om, force, torque, new_iv, diag : ndarray
+        Work arrays, overwritten (as in ``clearance_kernel``).
+    out : ndarray (n,)
+        Output: generalised forces on the item's coordinates [N], [N m].
+
+    Returns
+    -------
+    bool
+        True if any slice is in contact.
+    """
+    gather_body_state(q, v, qref, bmap, R0T, pos, rot, vel, om)
+    any_contact = clearance_kernel(fgeo, igeo, pos, rot, vel, om, iv, force, torque, new_iv, diag)
+    out[:] = 0.0
+    generalized_loads(force, torque, q, qref, wmap, bodies, out)
+    return any_contact
 
 
 @njit(cache=True, nogil=True)
@@ -288,6 +362,19 @@ class _Group:
             gl[off:off + m] = b.ltg
             off += m
         self.global_ltg = gl
+        # the same maps with system coordinate indices (clearance_item_forces)
+        self.gbmap = self.bmap.copy()
+        self.gwmap = self.wmap.copy()
+        for k in range(nb):
+            for c in range(1, 8):
+                if self.bmap[k, c] >= 0:
+                    self.gbmap[k, c] = gl[self.bmap[k, c]]
+            for c in range(8, 12):
+                if self.wmap[k, c] >= 0:
+                    self.gwmap[k, c] = gl[self.wmap[k, c]]
+        self.system_qref = np.ascontiguousarray(model._qref, dtype=float)
+        self._out = np.zeros(n)
+        self.item = -1                   # Exudyn object number, set when added
         self.qref = np.ascontiguousarray(model._qref[gl])
         self.R0T = np.ascontiguousarray(np.array([b.R0.T for b in bodies], float).reshape(nb, 3, 3))
         self.all_local = np.arange(nb, dtype=np.int64)
@@ -317,6 +404,18 @@ class _Group:
         out = np.zeros(self.n)
         generalized_loads(F, M, q, self.qref, self.wmap, self.all_local, out)
         return out
+
+    def system_force(self, q, v):
+        """:meth:`force` from the system coordinate vectors ``q``, ``v`` (N,) (e.g. the live
+        views ``GetODE2Coordinates(copy=False)``); returns an internal buffer (n,) [N], [N m]
+        that the next call overwrites."""
+        self._counter[0] += 1
+        k = self.kernel
+        k.any_contact = clearance_item_forces(
+            q, v, self.system_qref, self.gbmap, self.R0T, self.gwmap, self.all_local, self.fgeo,
+            self.igeo, self._owner.impact_velocity[self._slices], self.pos, self.rot, self.vel,
+            self.om, k.force, k.torque, k._iv[0], k.diag, self._out)
+        return self._out
 
     def force_jacobian(self, q, q_t, scale_q=1.0, scale_v=0.0):
         """``scale_q df/dq + scale_v df/dq_t`` of :meth:`force` (n, n) [N/m], [N s/m] etc.
@@ -354,17 +453,22 @@ class ClearanceUserFunctions:
     state_provider : ClearanceJointProvider
         The registered provider (``apply_loads=False``) that advances the impact velocities.
     calls : int
-        Force user-function calls so far (residuals and, with
-        :attr:`JacobianMode.NUMERICAL`, Exudyn's Jacobian differencing).
+        Force evaluations so far: user-function calls (residuals and, with
+        :attr:`JacobianMode.NUMERICAL`, Exudyn's Jacobian differencing) or, with
+        :attr:`ForceEvaluation.PRE_NEWTON`, pre-Newton evaluations (one per residual).
     jacobian_calls : int
         Jacobian user-function calls so far (:attr:`JacobianMode.COMPILED`; else 0).
     jacobian : JacobianMode
+    evaluation : ForceEvaluation
     """
 
     def __init__(self, layout, groups, items, counter, state_provider, jac_counter=None,
-                 jacobian=JacobianMode.NUMERICAL):
+                 jacobian=JacobianMode.NUMERICAL, evaluation=ForceEvaluation.USER_FUNCTION,
+                 mbs=None):
         self.layout = layout
         self.jacobian = jacobian
+        self.evaluation = evaluation
+        self._mbs = mbs
         self._jac_counter = jac_counter if jac_counter is not None else [0]
         self.groups = groups
         self.items = items
@@ -379,10 +483,61 @@ class ClearanceUserFunctions:
     def jacobian_calls(self) -> int:
         return int(self._jac_counter[0])
 
+    def residual_forces(self):
+        """The forces as the engine's pre-Newton-residual step, or None.
+
+        Returns
+        -------
+        _ResidualForces or None
+            With :attr:`ForceEvaluation.PRE_NEWTON`: an object whose ``begin(configuration)``
+            switches the items from their force user function to their ``forceVector`` (set
+            from the coordinates of that configuration), whose call evaluates all items from
+            the current coordinates (one compiled call and one ``SetObjectParameter`` per item)
+            and whose ``end()`` restores the user functions (the statics and the
+            linearisation keep Exudyn's own calls). None with
+            :attr:`ForceEvaluation.USER_FUNCTION`.
+        """
+        if self.evaluation is not ForceEvaluation.PRE_NEWTON:
+            return None
+        return _ResidualForces(self._mbs, self.groups)
+
+
+class _ResidualForces:
+    """Clearance forces written into the items' forceVector before every Newton residual."""
+
+    def __init__(self, mbs, groups):
+        self._mbs = mbs
+        self._sd = mbs.systemData
+        self._groups = groups
+
+    def begin(self, configuration) -> None:
+        mbs = self._mbs
+        for g in self._groups:
+            mbs.SetObjectParameter(g.item, "forceUserFunction", 0)
+        sd = self._sd
+        self._write(sd.GetODE2Coordinates(configuration, copy=False),
+                    sd.GetODE2Coordinates_t(configuration, copy=False))
+
+    def __call__(self) -> None:
+        sd = self._sd
+        self._write(sd.GetODE2Coordinates(copy=False), sd.GetODE2Coordinates_t(copy=False))
+
+    def _write(self, q, v) -> None:
+        mbs = self._mbs
+        for g in self._groups:
+            mbs.SetObjectParameter(g.item, "forceVector", g.system_force(q, v))
+
+    def end(self) -> None:
+        mbs = self._mbs
+        for g in self._groups:
+            mbs.SetObjectParameter(g.item, "forceUserFunction", g.force)
+            mbs.SetObjectParameter(g.item, "forceVector", np.zeros(g.n))
+
 
 def add_clearance_user_functions(model, vehicle: Vehicle,
                                  layout: UserFunctionLayout = UserFunctionLayout.PER_JOINT,
-                                 jacobian: JacobianMode | None = None
+                                 jacobian: JacobianMode | None = None,
+                                 evaluation: ForceEvaluation | None = None
                                  ) -> ClearanceUserFunctions:
     """Add the vehicle's clearance joints to a built model as Exudyn item user functions.
 
@@ -400,6 +555,15 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
         (:func:`clearance_force_jacobian`, one compiled call per Jacobian update);
         :attr:`JacobianMode.NUMERICAL`: none, Exudyn differentiates the force user function
         (``2 n + 1`` calls). None: :data:`DEFAULT_JACOBIAN` (COMPILED).
+    evaluation : ForceEvaluation or None
+        How the forces reach Exudyn in a dynamic run (:meth:`EngineModel.simulate`):
+        :attr:`ForceEvaluation.PRE_NEWTON` (the engine's pre-Newton callback, one compiled call
+        per residual from the live coordinates; needs the compiled Jacobian) or
+        :attr:`ForceEvaluation.USER_FUNCTION` (Exudyn calls the force user function). Both
+        give the same forces bit for bit (tests/unit/test_clearance_pre_newton.py); outside
+        ``simulate`` (statics, linearisation) the force user function is used. None:
+        :data:`DEFAULT_EVALUATION` with the compiled Jacobian, USER_FUNCTION with the
+        numerical one.
 
     Returns
     -------
@@ -409,7 +573,7 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
     ------
     ModelBuildError
         If the model already evaluates the clearance joints as a provider, or the vehicle has
-        none.
+        none, or PRE_NEWTON evaluation is asked for with the numerical Jacobian.
 
     Notes
     -----
@@ -418,6 +582,14 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
     from vtihomolog.engine.providers import ClearanceJointProvider
     layout = UserFunctionLayout(layout)
     jacobian = JacobianMode(DEFAULT_JACOBIAN if jacobian is None else jacobian)
+    if evaluation is None:
+        evaluation = (DEFAULT_EVALUATION if jacobian is JacobianMode.COMPILED
+                      else ForceEvaluation.USER_FUNCTION)
+    evaluation = ForceEvaluation(evaluation)
+    if evaluation is ForceEvaluation.PRE_NEWTON and jacobian is not JacobianMode.COMPILED:
+        # Exudyn's numerical Jacobian differentiates the force user function; a forceVector is
+        # a constant to it, so the clearance stiffness would be missing from the Newton matrix
+        raise ModelBuildError("ForceEvaluation.PRE_NEWTON needs JacobianMode.COMPILED")
     if any(isinstance(p, ClearanceJointProvider) for p in model.force_providers):
         raise ModelBuildError("the model already has the clearance joints as a force provider; "
                               "build it with EngineOptions(clearance_joints=False)")
@@ -446,6 +618,7 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
         o = mbs.AddObject(ObjectGenericODE2(nodeNumbers=g.nodes, forceVector=[0.0] * g.n,
                                             forceUserFunction=g.force, **extra))
         items.append(int(o))
+        g.item = int(o)
     mbs.Assemble()
     sd = mbs.systemData
     for g, o in zip(groups, items):
@@ -454,9 +627,15 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
     if jacobian is JacobianMode.COMPILED:
         z = np.zeros(groups[0].n)
         groups[0].force_jacobian(z, z)      # compile / load the numba cache at build, not in a run
+    if evaluation is ForceEvaluation.PRE_NEWTON:
+        g0 = groups[0]
+        c0 = counter[0]
+        g0.system_force(np.zeros(model._qref.size), np.zeros(model._qref.size))
+        counter[0] = c0
     model._prepare_state_maps()
     model._keep.append(groups)
     model.add_force_provider(owner)
-    handle = ClearanceUserFunctions(layout, groups, items, counter, owner, jac_counter, jacobian)
+    handle = ClearanceUserFunctions(layout, groups, items, counter, owner, jac_counter, jacobian,
+                                    evaluation, mbs)
     model._clearance_uf = handle          # for benchmarks (calls per step)
     return handle

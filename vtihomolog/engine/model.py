@@ -37,7 +37,14 @@ Model
   the Jacobian (implicit), :mod:`vtihomolog.engine.connector_uf`; ~5x faster than the staggered
   provider at equal accuracy (docs/performance.md).
 * Solver: implicit generalised-alpha, EigenSparse, modified Newton, no solution file, sensors
-  stored internally.
+  stored internally. The Newton iteration of every step starts from the previous step's
+  accelerations and Lagrange multipliers (``NewtonStart.PREVIOUS``,
+  :func:`newton_start_previous`; Exudyn's own start is zero for both, which put the whole
+  inertia and joint reaction forces into the first residual of every step). Optionally the
+  clearance forces are written into their item's ``forceVector`` by the same pre-Newton
+  callback (``connector_uf.ForceEvaluation.PRE_NEWTON``, no Python lists; bitwise the same as
+  the force user function). docs/performance.md ("Vehicle step: Newton start and clearance
+  force evaluation").
 """
 from __future__ import annotations
 
@@ -92,6 +99,14 @@ class ClearanceCoupling(enum.Enum):
     # (forces from the state at the start of the step; first-order error in dt)
 
 
+class NewtonStart(enum.Enum):
+    """Start value of the Newton iteration of a time step (docs/performance.md)."""
+
+    PREVIOUS = "previous"  # a_{n+1} = a_n and the previous step's Lagrange multipliers
+    # (newton_start_previous); default
+    ZERO = "zero"          # Exudyn's own start: a_{n+1} = 0 and multipliers 0
+
+
 @dataclass(frozen=True)
 class EngineOptions:
     """Options of :func:`build_vehicle_model`.
@@ -139,6 +154,10 @@ class EngineOptions:
         (Exudyn ``newton.relativeTolerance``).
     newton_max_iterations : int
         Largest number of Newton iterations per step [-] before the step is refused.
+    newton_start : NewtonStart
+        Start value of the Newton iteration of every time step of a dynamic run: the previous
+        step's accelerations and Lagrange multipliers (default, :func:`newton_start_previous`)
+        or Exudyn's zeros. The converged step solves the same equations either way.
     """
 
     wheelset_node: WheelsetNode = WheelsetNode.RXYZ
@@ -158,6 +177,7 @@ class EngineOptions:
     newton_absolute_tolerance: float = 1e-6
     newton_relative_tolerance: float = 1e-8
     newton_max_iterations: int = 25
+    newton_start: NewtonStart = NewtonStart.PREVIOUS
 
 
 #: Largest number of times a time step is halved when its Newton iteration fails [-].
@@ -778,7 +798,11 @@ class EngineModel:
 
         Every call starts from the initial state: the reference configuration, or the static
         equilibrium after :meth:`solve_static`. Force providers are called once per step
-        (pre-step callback, with the state at the start of the step).
+        (pre-step callback, with the state at the start of the step). Before every Newton
+        residual one pre-Newton callback sets the start value of the step (first residual of a
+        step, ``EngineOptions.newton_start``) and, with
+        ``connector_uf.ForceEvaluation.PRE_NEWTON``, writes the clearance forces of the current
+        iterate; it is removed again at the end.
 
         Returns
         -------
@@ -797,18 +821,32 @@ class EngineModel:
         mbs = self._mbs
         mbs.SetPreStepUserFunction(0)
         mbs.SetPreNewtonResidualUserFunction(0)
-        if self._providers and self.options.coupling is ForceCoupling.PRE_STEP:
+        sd = mbs.systemData
+        start = None
+        if self.options.newton_start is NewtonStart.PREVIOUS:
+            start = _PreviousStart(sd, generalized_alpha_parameters(self.options.spectral_radius))
+        uf = getattr(self, "_clearance_uf", None)
+        forces = uf.residual_forces() if uf is not None else None   # None: Exudyn calls the UF
+        pre_newton_providers = bool(self._providers) and self.options.coupling is ForceCoupling.PRE_NEWTON
+        if self._providers and not pre_newton_providers:
             def pre(mbs_, t):
                 self._apply_providers(t)
                 return self._stop is None      # a provider may request a stop (request_stop)
             mbs.SetPreStepUserFunction(pre)
-        elif self._providers:
-            def pre_newton(mbs_, t, newton_it, discontinuous_it):
-                self._apply_providers(t)
-            mbs.SetPreNewtonResidualUserFunction(pre_newton)
+        if pre_newton_providers:
             # not called for the initial accelerations (EXUDYN_NOTES 1.6)
             ss.timeIntegration.generalizedAlpha.computeInitialAccelerations = False
-        sd = mbs.systemData
+        if start is not None or forces is not None or pre_newton_providers:
+            # one callback before every Newton residual: start value of the step (iteration 0
+            # only), then the state-dependent forces at the current iterate
+            def pre_newton(mbs_, t, newton_it, discontinuous_it):
+                if start is not None and newton_it == 0:
+                    start(t)
+                if forces is not None:
+                    forces()
+                if pre_newton_providers:
+                    self._apply_providers(t)
+            mbs.SetPreNewtonResidualUserFunction(pre_newton)
         nan_check = self.options.nan_check
 
         def post(mbs_, t):
@@ -823,9 +861,18 @@ class EngineModel:
         t0 = _time.perf_counter()
         failure = None
         try:
+            if forces is not None:
+                # the item's forceVector replaces its force user function for this run, set
+                # from the initial state for the initial accelerations, then before every
+                # Newton residual
+                forces.begin(exu.ConfigurationType.Initial)
             mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
         except (exu.SolverError, RuntimeError) as exc:
             failure = exc
+        finally:
+            mbs.SetPreNewtonResidualUserFunction(0)
+            if forces is not None:
+                forces.end()
         wall = _time.perf_counter() - t0
         result = self._collect(wall, dt)
         if failure is not None:
@@ -860,6 +907,124 @@ class EngineModel:
         newton = int(getattr(it, "newtonStepsCount", 0)) if it is not None else 0
         jac = int(getattr(it, "newtonJacobiCount", 0)) if it is not None else 0
         return SimulationResult(t, data, steps, wall, newton, jac, float(mbs.systemData.GetTime()))
+
+
+def generalized_alpha_parameters(spectral_radius: float) -> tuple[float, float, float, float]:
+    """Parameters of Exudyn's generalised-alpha method for a spectral radius at infinity.
+
+    Parameters
+    ----------
+    spectral_radius : float
+        Spectral radius at infinity rho_inf [-], 0 <= rho_inf <= 1.
+
+    Returns
+    -------
+    alpha_m, alpha_f, gamma, beta : float
+        [-]: ``alpha_m = (2 rho - 1) / (rho + 1)``, ``alpha_f = rho / (rho + 1)``,
+        ``gamma = 1/2 + alpha_f - alpha_m``, ``beta = (gamma + 1/2)^2 / 4``.
+
+    Raises
+    ------
+    ModelBuildError
+        If the spectral radius is outside [0, 1].
+
+    Notes
+    -----
+    Eqs. (24)-(25) of [1] (with Exudyn's naming: its ``alphaF`` is the alpha_f of [1]); the
+    values Exudyn prints for rho_inf = 0.8 are alpha_m = 1/3, alpha_f = 4/9, gamma = 11/18,
+    beta = 0.308642 (tests/unit/test_engine_newton_start.py).
+
+    References
+    ----------
+    [1] Chung J., Hulbert G.M. (1993) A time integration algorithm for structural dynamics with
+        improved numerical dissipation: the generalized-alpha method. J. Appl. Mech. 60, 371-375.
+    """
+    rho = float(spectral_radius)
+    if not 0.0 <= rho <= 1.0:
+        raise ModelBuildError(f"spectral radius must be in [0, 1], got {rho!r}")
+    am = (2.0 * rho - 1.0) / (rho + 1.0)
+    af = rho / (rho + 1.0)
+    gamma = 0.5 + af - am
+    return am, af, gamma, 0.25 * (gamma + 0.5) ** 2
+
+
+def newton_start_previous(system_data, step_size: float, parameters) -> None:
+    """Start value ``a_{n+1} = a_n`` and previous multipliers for a step's Newton iteration.
+
+    Parameters
+    ----------
+    system_data : exudyn SystemData
+        ``mbs.systemData`` during a dynamic solve, right after Exudyn has set up its start
+        value of the step (the first pre-Newton-residual call of the step).
+    step_size : float
+        Size of the current step h [s] (> 0).
+    parameters : tuple of float
+        ``(alpha_m, alpha_f, gamma, beta)`` [-] of :func:`generalized_alpha_parameters`.
+
+    Notes
+    -----
+    Exudyn's generalised-alpha method (Algorithm 1 of [1]) starts the Newton iteration of a
+    step with the accelerations ``a_{n+1} = 0`` and the Lagrange multipliers ``lambda = 0``
+    (``CSolverBase::Newton``, ``ComputeNewtonUpdate(initial=true)``), the positions and
+    velocities consistent with that through the integration formulas
+
+        q_{n+1} = q_n + h v_n + h^2 (1/2 - beta) a*_n + h^2 beta a*_{n+1},
+        v_{n+1} = v_n + h (1 - gamma) a*_n + h gamma a*_{n+1},
+        (1 - alpha_m) a*_{n+1} = (1 - alpha_f) a_{n+1} + alpha_f a_n - alpha_m a*_n,
+
+    (a* the algorithmic accelerations). Every Newton increment moves ``q, v, a`` together
+    along these formulas. On a curve or a gradient every body accelerates and the joints carry
+    the axle loads, so the first residual of every step was the whole inertia and reaction
+    force (≈ 1.3e5 N for the LRV) and the modified Newton needed 2-3 iterations to bring it
+    under the 10 N tolerance with a Jacobian that is many steps old.
+
+    Here the start value is moved along the same formulas to ``a_{n+1} = a_n``:
+    ``q += c_q a_n``, ``v += c_v a_n``, ``a = a_n`` with
+    ``c_q = h^2 beta (1 - alpha_f) / (1 - alpha_m)`` and
+    ``c_v = h gamma (1 - alpha_f) / (1 - alpha_m)`` (the derivatives of ``q_{n+1}``, ``v_{n+1}``
+    with respect to ``a_{n+1}``), and ``lambda = lambda_n``. Only the start of the iteration
+    changes; the converged step satisfies the same equations of motion, constraints and
+    integration formulas (tests/unit/test_engine_newton_start.py checks a linear oscillator
+    against an independent implementation of [1]). Exudyn's Newton restart (after divergence)
+    resets to its own zero start and is not touched. The shift is added to Exudyn's start value
+    (``a += a_n``), so it keeps the relations of whatever start Exudyn made; it assumes the
+    plain (not Lie-group) update of the engine's Euler-parameter and Rxyz nodes and
+    ``generalizedAlpha.useNewmark = False`` (both hold for every model the engine builds).
+
+    References
+    ----------
+    [1] Arnold M., Bruls O. (2007) Convergence of the generalized-alpha scheme for constrained
+        mechanical systems. Multibody System Dynamics 18, 185-202.
+    """
+    from exudyn import ConfigurationType as C
+    am, af, gamma, beta = parameters
+    h = float(step_size)
+    sd = system_data
+    a0 = sd.GetODE2Coordinates_tt(C.StartOfStep, copy=False)
+    q = sd.GetODE2Coordinates(C.Current, copy=False)
+    v = sd.GetODE2Coordinates_t(C.Current, copy=False)
+    a = sd.GetODE2Coordinates_tt(C.Current, copy=False)
+    q += (h * h * beta * (1.0 - af) / (1.0 - am)) * a0
+    v += (h * gamma * (1.0 - af) / (1.0 - am)) * a0
+    a += a0
+    if sd.AEsize():
+        lam = sd.GetAECoordinates(C.Current, copy=False)
+        lam[:] = sd.GetAECoordinates(C.StartOfStep, copy=False)
+
+
+class _PreviousStart:
+    """:func:`newton_start_previous` as the first pre-Newton call of every step."""
+
+    def __init__(self, system_data, parameters):
+        from exudyn import ConfigurationType
+        self.sd = system_data
+        self.parameters = parameters
+        self._sos = ConfigurationType.StartOfStep
+
+    def __call__(self, t: float) -> None:
+        h = float(t) - self.sd.GetTime(self._sos)
+        if h > 0.0:
+            newton_start_previous(self.sd, h, self.parameters)
 
 
 # ==================================================================================== build

@@ -37,6 +37,9 @@ DIAG_COLUMNS = ("penetration", "penetration_rate", "normal_force", "friction_for
                 "slip_speed", "in_contact", "axially_inside", "contact_point_x",
                 "contact_point_y", "contact_point_z", "normal_x", "normal_y", "normal_z")
 N_DIAG = len(DIAG_COLUMNS)
+#: row length of the geometry output of :func:`slice_contact_geometry` (it writes the geometric
+#: columns of the diagnostics layout :data:`DIAG_COLUMNS`)
+GEO_SIZE = N_DIAG
 
 _PACKED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
@@ -109,147 +112,60 @@ def clearance_kernel(fgeo, igeo, pos, rot, vel, om, iv, force, torque, new_iv, d
     -----
     Steps 1-5 of :func:`vtihomolog.joints.clearance.clearance_joint_loads` per slice, in the
     same floating-point order where it matters (``d0 = a_J - a_B`` first); Eqs. (2), (3),
-    (5), (6) of [1].
+    (5), (6) of [1]. The slice law is the one of :func:`slice_contact_geometry` and
+    :func:`slice_contact_load` (also the building blocks of the compiled Jacobian of
+    :mod:`vtihomolog.engine.connector_uf`); the kernel sums their loads over the slices in
+    contact and fills the diagnostics (the penetration rate and slip speed of every slice once
+    any slice is in contact, as the numpy reference does).
     """
     S = fgeo.shape[0]
     force[:, :] = 0.0
     torque[:, :] = 0.0
     any_contact = False
-    # pass 1: geometry of every slice
+    # pass 1: geometry of every slice, written into the diagnostics rows
     for k in range(S):
-        bi = igeo[k, 0]
-        bj = igeo[k, 1]
-        uj0 = rot[bi, 0, 0] * fgeo[k, _JA] + rot[bi, 0, 1] * fgeo[k, _JA + 1] + rot[bi, 0, 2] * fgeo[k, _JA + 2]
-        uj1 = rot[bi, 1, 0] * fgeo[k, _JA] + rot[bi, 1, 1] * fgeo[k, _JA + 1] + rot[bi, 1, 2] * fgeo[k, _JA + 2]
-        uj2 = rot[bi, 2, 0] * fgeo[k, _JA] + rot[bi, 2, 1] * fgeo[k, _JA + 1] + rot[bi, 2, 2] * fgeo[k, _JA + 2]
-        ub0 = rot[bj, 0, 0] * fgeo[k, _BA] + rot[bj, 0, 1] * fgeo[k, _BA + 1] + rot[bj, 0, 2] * fgeo[k, _BA + 2]
-        ub1 = rot[bj, 1, 0] * fgeo[k, _BA] + rot[bj, 1, 1] * fgeo[k, _BA + 1] + rot[bj, 1, 2] * fgeo[k, _BA + 2]
-        ub2 = rot[bj, 2, 0] * fgeo[k, _BA] + rot[bj, 2, 1] * fgeo[k, _BA + 1] + rot[bj, 2, 2] * fgeo[k, _BA + 2]
-        ri0 = rot[bi, 0, 0] * fgeo[k, _JP] + rot[bi, 0, 1] * fgeo[k, _JP + 1] + rot[bi, 0, 2] * fgeo[k, _JP + 2]
-        ri1 = rot[bi, 1, 0] * fgeo[k, _JP] + rot[bi, 1, 1] * fgeo[k, _JP + 1] + rot[bi, 1, 2] * fgeo[k, _JP + 2]
-        ri2 = rot[bi, 2, 0] * fgeo[k, _JP] + rot[bi, 2, 1] * fgeo[k, _JP + 1] + rot[bi, 2, 2] * fgeo[k, _JP + 2]
-        rj0 = rot[bj, 0, 0] * fgeo[k, _BP] + rot[bj, 0, 1] * fgeo[k, _BP + 1] + rot[bj, 0, 2] * fgeo[k, _BP + 2]
-        rj1 = rot[bj, 1, 0] * fgeo[k, _BP] + rot[bj, 1, 1] * fgeo[k, _BP + 1] + rot[bj, 1, 2] * fgeo[k, _BP + 2]
-        rj2 = rot[bj, 2, 0] * fgeo[k, _BP] + rot[bj, 2, 1] * fgeo[k, _BP + 1] + rot[bj, 2, 2] * fgeo[k, _BP + 2]
-        # d0 = a_J - a_B = (R_i p_i - R_j p_j) + (x_i - x_j): offsets and the (small) relative
-        # position are formed before they are added to each other
-        d00 = (ri0 - rj0) + (pos[bi, 0] - pos[bj, 0])
-        d01 = (ri1 - rj1) + (pos[bi, 1] - pos[bj, 1])
-        d02 = (ri2 - rj2) + (pos[bi, 2] - pos[bj, 2])
-        aj0 = pos[bi, 0] + ri0
-        aj1 = pos[bi, 1] + ri1
-        aj2 = pos[bi, 2] + ri2
-        cos = uj0 * ub0 + uj1 * ub1 + uj2 * ub2
-        d0u = d00 * ub0 + d01 * ub1 + d02 * ub2
-        st = fgeo[k, _STATION]
-        if igeo[k, 2] != 0:      # slice on the journal: t fixed, s by projection
-            t = st
-            s = d0u + st * cos
-            other = s
-        else:                    # slice on the bearing: s fixed, t by projection
-            s = st
-            t = (st - d0u) / cos
-            other = t
-        tu0 = t * uj0
-        tu1 = t * uj1
-        tu2 = t * uj2
-        e0 = d00 + tu0 - s * ub0
-        e1 = d01 + tu1 - s * ub1
-        e2 = d02 + tu2 - s * ub2
-        dist = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
-        delta = dist - fgeo[k, _CL]
-        half = fgeo[k, _HALF]
-        inside = abs(other - half) <= half
-        contact = inside and delta > 0.0
-        dn = max(dist, 1e-300)
-        n0 = e0 / dn
-        n1 = e1 / dn
-        n2 = e2 / dn
-        rJ = fgeo[k, _RJ]
-        diag[k, 0] = delta
+        contact = slice_contact_geometry(k, fgeo, igeo, pos, rot, diag, k)
         diag[k, 1] = 0.0
         diag[k, 2] = 0.0
         diag[k, 3] = 0.0
         diag[k, 4] = 0.0
         diag[k, 5] = 1.0 if contact else 0.0
-        diag[k, 6] = 1.0 if inside else 0.0
-        diag[k, 7] = aj0 + tu0 + rJ * n0
-        diag[k, 8] = aj1 + tu1 + rJ * n1
-        diag[k, 9] = aj2 + tu2 + rJ * n2
-        diag[k, 10] = n0
-        diag[k, 11] = n1
-        diag[k, 12] = n2
         new_iv[k] = 0.0
         if contact:
             any_contact = True
     if not any_contact:
         return False
-    # pass 2: velocities and forces (all slices, as the reference does once any is in contact)
+    # pass 2: velocities of all slices (diagnostics), loads of the slices in contact
+    load = np.empty(9)
     for k in range(S):
-        bi = igeo[k, 0]
-        bj = igeo[k, 1]
-        p0 = diag[k, 7]
-        p1 = diag[k, 8]
-        p2 = diag[k, 9]
-        n0 = diag[k, 10]
-        n1 = diag[k, 11]
-        n2 = diag[k, 12]
-        contact = diag[k, 5] != 0.0
-        ri0 = p0 - pos[bi, 0]
-        ri1 = p1 - pos[bi, 1]
-        ri2 = p2 - pos[bi, 2]
-        rj0 = p0 - pos[bj, 0]
-        rj1 = p1 - pos[bj, 1]
-        rj2 = p2 - pos[bj, 2]
-        vi0 = vel[bi, 0] + (om[bi, 1] * ri2 - om[bi, 2] * ri1)
-        vi1 = vel[bi, 1] + (om[bi, 2] * ri0 - om[bi, 0] * ri2)
-        vi2 = vel[bi, 2] + (om[bi, 0] * ri1 - om[bi, 1] * ri0)
-        vj0 = vel[bj, 0] + (om[bj, 1] * rj2 - om[bj, 2] * rj1)
-        vj1 = vel[bj, 1] + (om[bj, 2] * rj0 - om[bj, 0] * rj2)
-        vj2 = vel[bj, 2] + (om[bj, 0] * rj1 - om[bj, 1] * rj0)
-        w0 = vi0 - vj0
-        w1 = vi1 - vj1
-        w2 = vi2 - vj2
-        dd = w0 * n0 + w1 * n1 + w2 * n2
-        vt0 = w0 - dd * n0
-        vt1 = w1 - dd * n1
-        vt2 = w2 - dd * n2
-        speed = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
-        delta = diag[k, 0]
-        pen = delta if contact else 0.0
-        expo = fgeo[k, _N]
-        fr = fgeo[k, _K] * (pen if expo == 1.0 else pen ** expo)     # pow(x, 1) == x exactly
-        floor = fgeo[k, _FLOOR]
-        if contact and igeo[k, 3] != 0:
-            niv = iv[k] if iv[k] > 0.0 else max(dd, floor)
+        if diag[k, 5] != 0.0:
+            dd, fr, ft, speed, niv = slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, diag, k,
+                                                        load)
+            bi = igeo[k, 0]
+            bj = igeo[k, 1]
+            force[bi, 0] += load[0]
+            force[bi, 1] += load[1]
+            force[bi, 2] += load[2]
+            force[bj, 0] -= load[0]
+            force[bj, 1] -= load[1]
+            force[bj, 2] -= load[2]
+            torque[bi, 0] += load[3]
+            torque[bi, 1] += load[4]
+            torque[bi, 2] += load[5]
+            torque[bj, 0] += load[6]
+            torque[bj, 1] += load[7]
+            torque[bj, 2] += load[8]
+            new_iv[k] = niv
         else:
-            niv = 0.0
-        new_iv[k] = niv
-        fr = fr * (1.0 + fgeo[k, _HYST] * dd / max(niv, floor))
-        fr = fr + fgeo[k, _DAMP] * dd
-        fr = max(fr, 0.0) if contact else 0.0
-        cd = min(max((speed - fgeo[k, _V0]) * fgeo[k, _INVDV], 0.0), 1.0)
-        ft = fgeo[k, _MU] * cd * fr
-        q = ft / max(speed, fgeo[k, _V0])
-        f0 = -(fr * n0 + q * vt0)
-        f1 = -(fr * n1 + q * vt1)
-        f2 = -(fr * n2 + q * vt2)
+            # out of contact the load is zero (adding it would not change the sums)
+            dd, _, _, _, speed, _, _, _, _, _, _, _, _, _ = _slice_motion(k, igeo, pos, vel, om,
+                                                                          diag, k)
+            fr = 0.0
+            ft = 0.0
         diag[k, 1] = dd
         diag[k, 2] = fr
         diag[k, 3] = ft
         diag[k, 4] = speed
-        force[bi, 0] += f0
-        force[bi, 1] += f1
-        force[bi, 2] += f2
-        force[bj, 0] -= f0
-        force[bj, 1] -= f1
-        force[bj, 2] -= f2
-        torque[bi, 0] += ri1 * f2 - ri2 * f1
-        torque[bi, 1] += ri2 * f0 - ri0 * f2
-        torque[bi, 2] += ri0 * f1 - ri1 * f0
-        torque[bj, 0] -= rj1 * f2 - rj2 * f1
-        torque[bj, 1] -= rj2 * f0 - rj0 * f2
-        torque[bj, 2] -= rj0 * f1 - rj1 * f0
     return True
 
 
@@ -362,17 +278,17 @@ def clearance_slice_load(k, fgeo, igeo, iv, pos, rot, vel, om, out):  # pragma: 
     cheap (:mod:`vtihomolog.engine.connector_uf`). The kernel's sum over the slices of this
     load is its body load (tests/unit/test_clearance_jacobian.py).
     """
-    geo = np.empty(7)
-    if not slice_contact_geometry(k, fgeo, igeo, pos, rot, geo):
+    geo = np.empty((1, GEO_SIZE))
+    if not slice_contact_geometry(k, fgeo, igeo, pos, rot, geo, 0):
         for c in range(9):
             out[c] = 0.0
         return False
-    slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, out)
+    slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, 0, out)
     return True
 
 
-@njit(cache=True, fastmath=False, nogil=True)
-def slice_contact_geometry(k, fgeo, igeo, pos, rot, geo):  # pragma: no cover - compiled
+@njit(cache=True, fastmath=False, nogil=True, inline="always")
+def slice_contact_geometry(k, fgeo, igeo, pos, rot, geo, g):  # pragma: no cover - compiled
     """Contact geometry of one slice (numba): the position-level half of
     :func:`clearance_slice_load`.
 
@@ -386,14 +302,25 @@ def slice_contact_geometry(k, fgeo, igeo, pos, rot, geo):  # pragma: no cover - 
         Centre-of-mass positions, global [m].
     rot : ndarray (B, 3, 3)
         Rotation matrices body -> global [-].
-    geo : ndarray (7,)
-        Output (only if in contact): penetration [m], normal (3) [-], contact point (3),
-        global [m].
+    geo : ndarray (G, GEO_SIZE)
+        Output, row ``g``, in the columns of :data:`DIAG_COLUMNS`: penetration [m] (0),
+        axially-inside flag 0/1 [-] (6), contact point, global [m] (7-9), normal [-] (10-12);
+        filled in and out of contact; the other columns are not touched. (The kernel passes its
+        diagnostics matrix.)
+    g : int
+        Row of ``geo`` to write (a row index, not a row view: views cost reference counting
+        in the slice loop).
 
     Returns
     -------
     bool
         True if the slice is in contact (axially inside and penetration > 0).
+
+    Notes
+    -----
+    Steps 1-3 of :func:`vtihomolog.joints.clearance.clearance_joint_loads` (contact search on
+    the slice, penetration, Eq. (2) of [1]); ``d0 = a_J - a_B`` is formed from the offsets and
+    the (small) relative position before they are added to each other.
     """
     bi = igeo[k, 0]
     bj = igeo[k, 1]
@@ -445,28 +372,24 @@ def slice_contact_geometry(k, fgeo, igeo, pos, rot, geo):  # pragma: no cover - 
     delta = dist - fgeo[k, _CL]
     half = fgeo[k, _HALF]
     inside = abs(other - half) <= half
-    if not (inside and delta > 0.0):
-        return False
     dn = max(dist, 1e-300)
     n0 = e0 / dn
     n1 = e1 / dn
     n2 = e2 / dn
     rJ = fgeo[k, _RJ]
-    p0 = (pos[bi, 0] + ri0) + tu0 + rJ * n0
-    p1 = (pos[bi, 1] + ri1) + tu1 + rJ * n1
-    p2 = (pos[bi, 2] + ri2) + tu2 + rJ * n2
-    geo[0] = delta
-    geo[1] = n0
-    geo[2] = n1
-    geo[3] = n2
-    geo[4] = p0
-    geo[5] = p1
-    geo[6] = p2
-    return True
+    geo[g, 0] = delta
+    geo[g, 6] = 1.0 if inside else 0.0
+    geo[g, 7] = (pos[bi, 0] + ri0) + tu0 + rJ * n0
+    geo[g, 8] = (pos[bi, 1] + ri1) + tu1 + rJ * n1
+    geo[g, 9] = (pos[bi, 2] + ri2) + tu2 + rJ * n2
+    geo[g, 10] = n0
+    geo[g, 11] = n1
+    geo[g, 12] = n2
+    return inside and delta > 0.0
 
 
-@njit(cache=True, fastmath=False, nogil=True)
-def slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, out):  # pragma: no cover - compiled
+@njit(cache=True, fastmath=False, nogil=True, inline="always")
+def slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, g, out):  # pragma: no cover - compiled
     """Load of one slice in contact from its geometry (numba): the velocity-level half of
     :func:`clearance_slice_load`.
 
@@ -482,40 +405,28 @@ def slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, out):  # pragma: no
         Centre-of-mass positions, global [m].
     vel, om : ndarray (B, 3)
         Velocities [m/s] and angular velocities (global) [rad/s].
-    geo : ndarray (7,)
+    geo : ndarray (G, GEO_SIZE)
         From :func:`slice_contact_geometry` (this slice in contact).
+    g : int
+        Row of ``geo``.
     out : ndarray (9,)
         Output: as :func:`clearance_slice_load`.
+
+    Returns
+    -------
+    penetration_rate, normal_force, friction_force, slip_speed, impact_velocity : float
+        [m/s], [N], [N], [m/s], [m/s]: the slice's diagnostics and its impact-velocity state
+        for the next call (0 for the elastic-damped law).
+
+    Notes
+    -----
+    Steps 4-5 of :func:`vtihomolog.joints.clearance.clearance_joint_loads`: normal force of
+    Eq. (2) (elastic-damped) or Eq. (3) (Lankarani-Nikravesh, impact velocity captured at the
+    onset) and the modified Coulomb friction of Eqs. (5)-(6) of [1].
     """
-    bi = igeo[k, 0]
-    bj = igeo[k, 1]
-    delta = geo[0]
-    n0 = geo[1]
-    n1 = geo[2]
-    n2 = geo[3]
-    p0 = geo[4]
-    p1 = geo[5]
-    p2 = geo[6]
-    ri0 = p0 - pos[bi, 0]
-    ri1 = p1 - pos[bi, 1]
-    ri2 = p2 - pos[bi, 2]
-    rj0 = p0 - pos[bj, 0]
-    rj1 = p1 - pos[bj, 1]
-    rj2 = p2 - pos[bj, 2]
-    vi0 = vel[bi, 0] + (om[bi, 1] * ri2 - om[bi, 2] * ri1)
-    vi1 = vel[bi, 1] + (om[bi, 2] * ri0 - om[bi, 0] * ri2)
-    vi2 = vel[bi, 2] + (om[bi, 0] * ri1 - om[bi, 1] * ri0)
-    vj0 = vel[bj, 0] + (om[bj, 1] * rj2 - om[bj, 2] * rj1)
-    vj1 = vel[bj, 1] + (om[bj, 2] * rj0 - om[bj, 0] * rj2)
-    vj2 = vel[bj, 2] + (om[bj, 0] * rj1 - om[bj, 1] * rj0)
-    w0 = vi0 - vj0
-    w1 = vi1 - vj1
-    w2 = vi2 - vj2
-    dd = w0 * n0 + w1 * n1 + w2 * n2
-    vt0 = w0 - dd * n0
-    vt1 = w1 - dd * n1
-    vt2 = w2 - dd * n2
-    speed = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+    dd, vt0, vt1, vt2, speed, ri0, ri1, ri2, rj0, rj1, rj2, n0, n1, n2 = _slice_motion(
+        k, igeo, pos, vel, om, geo, g)
+    delta = geo[g, 0]
     expo = fgeo[k, _N]
     fr = fgeo[k, _K] * (delta if expo == 1.0 else delta ** expo)
     floor = fgeo[k, _FLOOR]
@@ -541,3 +452,40 @@ def slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo, out):  # pragma: no
     out[6] = -(rj1 * f2 - rj2 * f1)
     out[7] = -(rj2 * f0 - rj0 * f2)
     out[8] = -(rj0 * f1 - rj1 * f0)
+    return dd, fr, ft, speed, niv
+
+
+@njit(cache=True, fastmath=False, nogil=True, inline="always")
+def _slice_motion(k, igeo, pos, vel, om, geo, g):  # pragma: no cover - compiled
+    """Relative motion at the contact point of slice ``k`` (numba): normal rate ``dd`` [m/s],
+    tangential relative velocity ``vt`` [m/s], slip speed [m/s], lever arms of both bodies [m]
+    and the normal [-] (from ``geo`` of :func:`slice_contact_geometry`)."""
+    bi = igeo[k, 0]
+    bj = igeo[k, 1]
+    n0 = geo[g, 10]
+    n1 = geo[g, 11]
+    n2 = geo[g, 12]
+    p0 = geo[g, 7]
+    p1 = geo[g, 8]
+    p2 = geo[g, 9]
+    ri0 = p0 - pos[bi, 0]
+    ri1 = p1 - pos[bi, 1]
+    ri2 = p2 - pos[bi, 2]
+    rj0 = p0 - pos[bj, 0]
+    rj1 = p1 - pos[bj, 1]
+    rj2 = p2 - pos[bj, 2]
+    vi0 = vel[bi, 0] + (om[bi, 1] * ri2 - om[bi, 2] * ri1)
+    vi1 = vel[bi, 1] + (om[bi, 2] * ri0 - om[bi, 0] * ri2)
+    vi2 = vel[bi, 2] + (om[bi, 0] * ri1 - om[bi, 1] * ri0)
+    vj0 = vel[bj, 0] + (om[bj, 1] * rj2 - om[bj, 2] * rj1)
+    vj1 = vel[bj, 1] + (om[bj, 2] * rj0 - om[bj, 0] * rj2)
+    vj2 = vel[bj, 2] + (om[bj, 0] * rj1 - om[bj, 1] * rj0)
+    w0 = vi0 - vj0
+    w1 = vi1 - vj1
+    w2 = vi2 - vj2
+    dd = w0 * n0 + w1 * n1 + w2 * n2
+    vt0 = w0 - dd * n0
+    vt1 = w1 - dd * n1
+    vt2 = w2 - dd * n2
+    speed = math.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+    return dd, vt0, vt1, vt2, speed, ri0, ri1, ri2, rj0, rj1, rj2, n0, n1, n2
