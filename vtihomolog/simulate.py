@@ -1530,7 +1530,7 @@ def _sha(path: str) -> str | None:
 def build_metadata(case: RunCase, engine_versions: dict, contact, irregularities, q0: dict,
                    run_assumptions: list[dict], extra: dict | None = None) -> dict:
     """metadata.json content (keys of docs/run_folder.md)."""
-    from vtihomolog.engine.model import MAX_STEP_HALVINGS
+    from vtihomolog.engine.model import MAX_STEP_HALVINGS, EngineOptions
     v, tr = case.vehicle, case.track
     ws = wheelset_indices(v)
     ref = reference_body(v)
@@ -1597,6 +1597,9 @@ def build_metadata(case: RunCase, engine_versions: dict, contact, irregularities
                      "settle_time [s]": case.settings.settle_time,
                      "initial_lateral_offset [m]": case.initial_lateral_offset,
                      "max_step_halvings [-]": MAX_STEP_HALVINGS,
+                     # start value of every step's Newton iteration (EngineOptions default;
+                     # the converged step is the same, the iteration count is not)
+                     "newton_start": EngineOptions().newton_start.value,
                      # the flexible-track window asked for (run_case track_coupling, campaign
                      # run.options.track_window); None: the defaults (flexible_track.window
                      # holds the window used)

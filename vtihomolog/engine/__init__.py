@@ -24,8 +24,9 @@ if "exudyn" not in _sys.modules and not hasattr(_sys, "exudynFast"):
 with _contextlib.redirect_stdout(_io.StringIO()):
     import exudyn as _exudyn  # noqa: F401
 
+from vtihomolog.engine.connector_uf import ForceEvaluation  # noqa: F401
 from vtihomolog.engine.model import (EngineModel, EngineOptions, ForceCoupling,  # noqa: F401
-                                     ModalResult, SimulationResult, WheelsetNode,
+                                     ModalResult, NewtonStart, SimulationResult, WheelsetNode,
                                      build_vehicle_model)
 from vtihomolog.engine.state import BodyState, ForceProvider, StepClock  # noqa: F401
 
@@ -49,4 +50,4 @@ def engine_version() -> str:
 
 __all__ = ["engine_version", "engine_module", "CHECKED_ENGINE_VARIABLE", "build_vehicle_model", "EngineModel", "EngineOptions",
            "ForceCoupling", "WheelsetNode", "SimulationResult", "ModalResult", "ForceProvider",
-           "BodyState", "StepClock"]
+           "BodyState", "StepClock", "NewtonStart", "ForceEvaluation"]
