@@ -289,6 +289,10 @@ class EngineModel:
         self._elements: list[dict] = []
         self._sensor_ids: dict[str, int] = {}
         self._omega: dict[str, float] = {}
+        # spin coordinate of each driven wheelset at the initial state (set_initial_state): the
+        # driver prescribes spin0 + omega t, so a wheelset pitched by a gradient (its Rxyz spin
+        # coordinate then holds the pitch) starts on its constraint
+        self._spin0: dict[str, float] = {}
         self._keep: list = []
         self._stop: StopInfo | None = None
         self.assumptions: list[str] = []
@@ -497,6 +501,10 @@ class EngineModel:
                 c0, s0, c1, s1 = math.cos(a0), math.sin(a0), math.cos(a1), math.sin(a1)
                 G = np.array([[1.0, 0.0, s1], [0.0, c0, -s0 * c1], [0.0, s0, c0 * c1]])
                 v[L[3:]] = np.linalg.solve(G, W[i])
+        self._spin0.clear()
+        for b in self._bodies:
+            if b.name in self._omega and b.node_type == "rxyz":
+                self._spin0[b.name] = float(q[b.ltg[5]])
         sd = self._mbs.systemData
         for cfg in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetODE2Coordinates(list(q), cfg)
@@ -1266,19 +1274,23 @@ def build_vehicle_model(vehicle: Vehicle, speed: float = 0.0, options: EngineOpt
             model._omega[name] = float(travel_rate(0.0)) / r0
             mbs.CreateCoordinateConstraint(
                 itemNumbers=[None, exu.NodeIndex(b.node)], coordinates=[None, 5],
-                offsetUserFunction=lambda mbs_, t, itemNumber, lOffset, r=r0: travel(t) / r,
+                offsetUserFunction=lambda mbs_, t, itemNumber, lOffset, r=r0, n=name, z=model._spin0:
+                z.get(n, 0.0) + travel(t) / r,
                 offsetUserFunction_t=lambda mbs_, t, itemNumber, lOffset, r=r0: travel_rate(t) / r,
                 show=False)
             continue
         omega = float(speed) / r0
         model._omega[name] = omega
         if omega == 0.0:
-            mbs.CreateCoordinateConstraint(itemNumbers=[None, exu.NodeIndex(b.node)], coordinates=[None, 5],
-                                           offset=0.0, show=False)
+            mbs.CreateCoordinateConstraint(
+                itemNumbers=[None, exu.NodeIndex(b.node)], coordinates=[None, 5],
+                offsetUserFunction=lambda mbs_, t, itemNumber, lOffset, n=name, z=model._spin0: z.get(n, 0.0),
+                offsetUserFunction_t=lambda mbs_, t, itemNumber, lOffset: 0.0, show=False)
         else:
             mbs.CreateCoordinateConstraint(
                 itemNumbers=[None, exu.NodeIndex(b.node)], coordinates=[None, 5],
-                offsetUserFunction=lambda mbs_, t, itemNumber, lOffset, w=omega: w * t,
+                offsetUserFunction=lambda mbs_, t, itemNumber, lOffset, w=omega, n=name, z=model._spin0:
+                z.get(n, 0.0) + w * t,
                 offsetUserFunction_t=lambda mbs_, t, itemNumber, lOffset, w=omega: w,
                 show=False)
 
