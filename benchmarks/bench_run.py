@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/bench_run.py [--variant detailed] [--structure crts_ii] [--track mountain_3km]
                                    [--start 1500] [--distance 10] [--dt 1e-4] [--repeat 1]
+                                   [--profile]
 
 Runs the vehicle ``lrv_magalhaes2016`` (variant) through the same stretch of track twice per
 repetition, interleaved: on rigid track (the baseline, measured in the same invocation) and on
@@ -44,11 +45,22 @@ def main(argv=None):
     ap.add_argument("--dt", type=float, default=1e-4)
     ap.add_argument("--speed", type=float, default=50.0, help="km/h")
     ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--profile", action="store_true",
+                    help="profile the flexible run (cProfile, 25 entries by own time)")
     a = ap.parse_args(argv)
     rows = []
     for _ in range(a.repeat):
         for structure in (None, a.structure):
+            prof = None
+            if a.profile and structure is not None:
+                import cProfile
+                prof = cProfile.Profile()
+                prof.enable()
             r = run_once(a.variant, structure, a.track, a.start, a.distance, a.dt, a.speed)
+            if prof is not None:
+                import pstats
+                prof.disable()
+                pstats.Stats(prof).sort_stats("tottime").print_stats(25)
             rows.append(r)
             print(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}" for k, v in r.items()),
                   flush=True)
