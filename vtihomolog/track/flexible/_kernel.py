@@ -301,6 +301,32 @@ def permuted_union_csr(M, C, perm):
             np.ascontiguousarray(m_val, float), np.ascontiguousarray(c_val, float))
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _newmark_rhs(ptr, idx, m_val, c_val, perm, coefs, x, work, f, with_f, y, nb):
+    """Newmark right-hand side in factor order into ``y[nb:]``: ``f + M (a0 u + a2 v + a3 a) +
+    C (a1 u + a4 v + a5 a)`` (without ``f`` unless ``with_f``); ``work`` (2, n) scratch."""
+    n = perm.shape[0]
+    a0, a1, a2, a3, a4, a5 = coefs[0], coefs[1], coefs[2], coefs[3], coefs[4], coefs[5]
+    P = work[0]
+    Q = work[1]
+    for k in range(n):
+        i = perm[k]
+        ui, vi, ai = x[i], x[n + i], x[2 * n + i]
+        P[k] = a0 * ui + a2 * vi + a3 * ai
+        Q[k] = a1 * ui + a4 * vi + a5 * ai
+    for k in range(n):
+        sm = 0.0
+        sc = 0.0
+        for q in range(ptr[k], ptr[k + 1]):
+            j = idx[q]
+            sm += m_val[q] * P[j]
+            sc += c_val[q] * Q[j]
+        if with_f:
+            y[nb + k] = f[perm[k]] + sm + sc
+        else:
+            y[nb + k] = sm + sc
+
+
 @njit(cache=True, error_model="numpy")
 def newmark_step(f, ptr, idx, m_val, c_val, perm, fv, fp, fs, fi, bv, bp, bs, bi, coefs, x, work, buf):
     """One average-acceleration Newmark step with the load vector f [N] (state x = [u, v, a]).
@@ -331,22 +357,8 @@ def newmark_step(f, ptr, idx, m_val, c_val, perm, fv, fp, fs, fi, bv, bp, bs, bi
     nb = buf.shape[1] - n
     a0, a1, a2, a3, a4, a5, dt, g = (coefs[0], coefs[1], coefs[2], coefs[3], coefs[4],
                                      coefs[5], coefs[6], coefs[7])
-    P = work[0]
-    Q = work[1]
     y = buf[0]
-    for k in range(n):
-        i = perm[k]
-        ui, vi, ai = x[i], x[n + i], x[2 * n + i]
-        P[k] = a0 * ui + a2 * vi + a3 * ai
-        Q[k] = a1 * ui + a4 * vi + a5 * ai
-    for k in range(n):
-        sm = 0.0
-        sc = 0.0
-        for q in range(ptr[k], ptr[k + 1]):
-            j = idx[q]
-            sm += m_val[q] * P[j]
-            sc += c_val[q] * Q[j]
-        y[nb + k] = f[perm[k]] + sm + sc
+    _newmark_rhs(ptr, idx, m_val, c_val, perm, coefs, x, work, f, True, y, nb)
     band_solve(fv, fp, fs, fi, bv, bp, bs, bi, buf)
     total = 0.0
     for k in range(n):
@@ -483,23 +495,8 @@ def free_step(ptr, idx, m_val, c_val, perm, fv, fp, fs, fi, bv, bp, bs, bi, coef
     """
     n = perm.shape[0]
     nb = buf.shape[1] - n
-    a0, a1, a2, a3, a4, a5 = coefs[0], coefs[1], coefs[2], coefs[3], coefs[4], coefs[5]
-    P = work[0]
-    Q = work[1]
     y = buf[0]
-    for k in range(n):
-        i = perm[k]
-        ui, vi, ai = x[i], x[n + i], x[2 * n + i]
-        P[k] = a0 * ui + a2 * vi + a3 * ai
-        Q[k] = a1 * ui + a4 * vi + a5 * ai
-    for k in range(n):
-        sm = 0.0
-        sc = 0.0
-        for q in range(ptr[k], ptr[k + 1]):
-            j = idx[q]
-            sm += m_val[q] * P[j]
-            sc += c_val[q] * Q[j]
-        y[nb + k] = sm + sc
+    _newmark_rhs(ptr, idx, m_val, c_val, perm, coefs, x, work, uf, False, y, nb)
     band_solve(fv, fp, fs, fi, bv, bp, bs, bi, buf)
     total = 0.0
     for k in range(n):
