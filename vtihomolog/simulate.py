@@ -2144,8 +2144,13 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
         {"key_path": "run.settle_time", "value": f"{settings.settle_time:g} s",
          "reason": "settling phase after the placement on the track, simulated but excluded "
                    "from the outputs", "unconfirmed": False},
-        {"key_path": "run.placement", "value": f"vehicle lowered rigidly by {dz * 1e3:.4f} mm",
-         "reason": "the Hertz contact forces carry the weight at the start (root of sum F_z = m g)",
+        {"key_path": "run.placement",
+         "value": (f"every wheelset on its own rails (lifts "
+                   f"{', '.join(f'{v * 1e3:+.3f}' for v in getattr(roll, 'lift', {}).values()) or 'none'}"
+                   f" mm), then the vehicle lowered by {dz * 1e3:.4f} mm"),
+         "reason": "each wheelset lifted and rolled until both wheels touch their rails "
+                   "(irregularities included), frames and carbodies following their supports, "
+                   "then the Hertz contact forces carry the weight (root of sum F_z = m g)",
          "unconfirmed": False},
         {"key_path": "run.contact_coupling",
          "value": "end-of-step predictor" if settings.contact_predictor else "start of step",
