@@ -18,6 +18,7 @@ from vtihomolog.engine import EngineOptions, build_vehicle_model
 from vtihomolog.engine.connector_uf import (ForceEvaluation, JacobianMode, UserFunctionLayout,
                                             add_clearance_user_functions)
 from vtihomolog.errors import ModelBuildError
+from guide_push import AxleboxGuidePush  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -25,19 +26,7 @@ def lrv():
     return load_vehicle("lrv_magalhaes2016", variant="detailed")
 
 
-class _Push:
-    """Lateral force on every axlebox into its guides, F_y = 4 kN (1 + 0.75 sin 2 pi 10 t)
-    after a 20 ms ramp (the scenario of tests/unit/test_clearance_jacobian.py)."""
-
-    def __init__(self, model):
-        names = model.body_names
-        self.bodies = np.array([k for k, n in enumerate(names) if n.startswith("axlebox")])
-        self.F = np.zeros((len(names), 3))
-        self.F[self.bodies, 1] = 4.0e3
-
-    def compute(self, t, state):
-        a = min(1.0, t / 0.02) * (1.0 + 0.75 * np.sin(2 * np.pi * 10.0 * t))
-        return self.F * a, np.zeros_like(self.F)
+_Push = AxleboxGuidePush
 
 
 class _Recorder:
