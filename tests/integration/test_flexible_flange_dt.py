@@ -10,15 +10,16 @@ load Q of the flanging wheels (mean, standard deviation, maximum).
 Measured (session 3, ``python benchmarks/bench_run.py`` stretch, 200 Hz window means): Y max
 15.96 / 15.97 / 16.17 kN (w1r) and 16.32 / 16.44 / 16.80 kN (w3r) at dt = 1e-4 / 5e-5 / 2.5e-5
 s; the explicit rail side at 1e-4 s stopped on a 1.1 mm penetration after 0.75 s and with one
-Newton iteration less (RailSide.IMPLICIT, rail_iterations 1) Y max was 23 kN (+43 %). The
-signals compared are low-pass filtered at 20 Hz (the band EN 14363 assesses forces in; the 200
-Hz samples carry the contact-point jumps between gauge corner and flange root, which converge
-slowly). Filtered, 1e-4 vs 2.5e-5 s: means +0.1 %, maxima -1.9 / -2.8 %, standard deviations
--7 / -9 % (5e-5 s: -5 / -8 %, the least converged quantity). Tolerances: mean 1 %, maximum
-4 %; standard deviation 20 % over the 10 m of the long test only (the default test's 4 m leave
-0.19 s of filtered signal, too short for a spread: the detailed LRV's clearance joints make the
-trajectory sensitive to any change of the Newton path, docs/performance.md, so single samples
-and short-window spreads differ between runs that agree in mean and maximum).
+Newton iteration less (RailSide.IMPLICIT, rail_iterations 1) Y max was 23 kN (+43 %; +19 %
+after the 20 Hz filter). The signals compared are low-pass filtered at 20 Hz (the band EN 14363
+assesses forces in; the 200 Hz samples carry the contact-point jumps between gauge corner and
+flange root, which converge slowly). Filtered, 1e-4 vs 2.5e-5 s: means +0.1 %, maxima -1.9 /
+-2.8 %, standard deviations -7 / -9 % (5e-5 s: -5 / -8 %, the least converged quantity).
+Tolerances: mean 1 %, maximum 4 %; standard deviation 20 % over the 10 m of the long test only
+(the default test's 4 m leave 0.19 s of filtered signal, too short for a spread: the detailed
+LRV's clearance joints make the trajectory sensitive to any change of the Newton path,
+docs/performance.md, so single samples and short-window spreads differ between runs that agree
+in mean and maximum).
 """
 from __future__ import annotations
 
@@ -83,7 +84,8 @@ def test_flange_forces_at_1e4_match_a_quarter_of_the_step_and_explicit_fails():
     # the physics of the correction: without it the same run stops on a penetration
     explicit = _run(1e-4, 10.0, rail_side=RailSide.EXPLICIT)
     assert not explicit.success and "penetration" in explicit.message
-    # and one track step per engine step (no Newton iteration) is far off
+    # and one track solve per engine step (no Newton iteration) is well outside the 4 % of the
+    # maxima (measured, filtered: 17.06 vs 14.37 kN, +19 %)
     single = _stats(_run(1e-4, 10.0, rail_iterations=1))
     ref = _stats(fine)
-    assert single[("w1r", "Y")][2] > 1.2 * ref[("w1r", "Y")][2]
+    assert single[("w1r", "Y")][2] > 1.12 * ref[("w1r", "Y")][2]
