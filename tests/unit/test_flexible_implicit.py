@@ -1,20 +1,19 @@
-"""Implicit rail side of the wheel-rail coupling (track/flexible/_kernel.implicit_point_step).
+"""Implicit rail side of the wheel-rail coupling (NewmarkStepper.begin_step / local_response /
+finish_step, track/flexible/_kernel.py).
 
-The staggered coupling gives the track step the contact load extrapolated from the last two
-contact evaluations; with the implicit rail side the load is corrected by the linearised contact
-stiffness times the second difference of the rail motion under the wheel, solved with the track
-step by a Woodbury update of the constant factor. Checked here:
+With the explicit rail side the track step gets the contact load extrapolated from the last two
+contact evaluations; with the implicit rail side the load is linearised in the rail motion under
+the wheel (contact stiffness) and solved for with the track step by a Woodbury update of the
+constant factor, with one Newton iteration (as FlexibleTrackContact does). Checked here:
 
 1. the Woodbury step equals the direct sparse solve of the stiffened Newmark system (the
    reference path), up to the neglected coupling of load groups 1.9 m apart within one step;
 2. the element blocks of ``K_eff^-1`` are those of the dense inverse;
-3. the contact stiffness of a wheel from the contact kernel is ``3 N / (2 delta) a a^T``
-   (Hertz, Johnson 1985 Eq. 4.15, N proportional to delta^1.5) checked by finite differences of
-   N through the contact itself;
-4. the scheme against the monolithic solution: a wheel mass pressed along a 60 degree flange
+3. the scheme against the monolithic solution: a wheel mass pressed along a 60 degree flange
    normal onto the CRTS II track through a stiff linear contact spring, integrated (a) as one
    Newmark system of track + wheel (the reference, same discretisation), (b) staggered with the
-   implicit rail side, (c) staggered with the explicit extrapolated load. (b) follows (a) within
+   implicit rail side as in the coupling (contact load and stiffness at the predicted wheel and
+   the rail at t_n, one Newton iteration), (c) staggered with the explicit extrapolated load. (b) follows (a) within
    2 % of the peak contact force over 20 ms at dt = 1e-4 s; (c) does not (it grows), i.e. the
    correction is what makes the stiff contact stable at this step.
 """
@@ -53,6 +52,15 @@ def _random_case(window, rng):
     return xs, rail, gen, kc, r_n, r_nm1, x0
 
 
+def _implicit_step(stepper, mapper, rail, x, gen, kc, r_lin):
+    """One track step with the load ``gen - kc (r - r_lin)``; returns the sample after it and
+    ``kc r``."""
+    stepper.begin_step()
+    r, load = stepper.local_response(mapper, rail, x, gen, kc, r_lin)
+    out = stepper.finish_step(mapper, rail, x, load)
+    return out, np.einsum("pab,bp->ap", np.asarray(kc, float), r)
+
+
 def test_woodbury_step_equals_the_stiffened_direct_solve(window):
     """Kernel (Woodbury, per-wheelset blocks) vs scipy spsolve of (K_eff + B^T Kc B) u = rhs."""
     rng = np.random.default_rng(1)
@@ -63,16 +71,16 @@ def test_woodbury_step_equals_the_stiffened_direct_solve(window):
     fast = window.stepper
     fast.x[:] = x0
     ref.x[:] = x0
-    z1, z2 = np.zeros((3, xs.size)), np.zeros((3, xs.size))
-    o1 = fast.step_point_loads_implicit(window.mapper, rail, xs, gen, kc, r_n, r_nm1, z1)
-    o2 = ref.step_point_loads_implicit(ref_map, rail, xs, gen, kc, r_n, r_nm1, z2)
+    r_lin = 2.0 * r_n - r_nm1
+    o1, z1 = _implicit_step(fast, window.mapper, rail, xs, gen, kc, r_lin)
+    o2, z2 = _implicit_step(ref, ref_map, rail, xs, gen, kc, r_lin)
     # the groups 1.87 m apart are coupled within one step by ~1e-6 of the local flexibility
     for a, b in ((fast.x, ref.x), (z1, z2), (o1, o2)):
         assert np.abs(a - b).max() <= 2e-5 * np.abs(b).max()
     # and the correction matters: without the stiffness the step differs by far more
     plain = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMPY)
     plain.x[:] = x0
-    o3 = plain.step_point_loads_implicit(ref_map, rail, xs, gen, np.zeros_like(kc), r_n, r_nm1)
+    o3, _ = _implicit_step(plain, ref_map, rail, xs, gen, np.zeros_like(kc), r_lin)
     assert np.abs(o3 - o2)[:3].max() > 0.1 * np.abs(o2[:3]).max()
 
 
@@ -115,28 +123,38 @@ def _monolithic_and_staggered(window, k_c, n_steps, implicit, rail_side_load=50e
     for i in range(n_steps):
         mono.step(f)
         N_mono[i] = k_c * (mono.u[-1] - aB @ mono.u[:n])
-    # (b)/(c) staggered: track first (extrapolated load [+ stiffness correction]), then the
-    # wheel's own implicit Newmark step against the rail at t_n+1
+    # (b)/(c) staggered: track first, then the wheel's own implicit Newmark step against the
+    # rail at t_n+1. (b) as FlexibleTrackContact with RailSide.IMPLICIT: the contact load and
+    # stiffness at the wheel predicted to t_n+1 and the rail at t_n, the rail motion solved with
+    # the load linearised in it, once more about that motion, then the step completed. (c) the
+    # explicit rail side: the load extrapolated from the last two contact forces.
     tr = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMBA)
-    kc = (k_c * np.outer(a, a))[None] if implicit else np.zeros((1, 3, 3))
+    kc = (k_c * np.outer(a, a))[None]
     u = v = acc = 0.0
     N_n = N_nm1 = 0.0
-    r_n = r_nm1 = np.zeros((3, 1))
-    z = np.zeros((3, 1))
+    r_n = np.zeros((3, 1))
     N_st = np.empty(n_steps)
+    c = DT * DT / 4.0
     for i in range(n_steps):
-        gen = ((2.0 * N_n - N_nm1) * a)[:, None]
-        out = tr.step_point_loads_implicit(window.mapper, rail, xp, gen, kc, r_n, r_nm1, z)
+        tr.begin_step()
+        if implicit:
+            u_pred = u + DT * v + 0.5 * DT * DT * acc          # end-of-step predictor
+            r_lin = r_n
+            for _ in range(2):                                 # DEFAULT_RAIL_ITERATIONS
+                N_lin = k_c * (u_pred - float(a @ r_lin[:, 0]))
+                r_lin, load = tr.local_response(window.mapper, rail, xp, (N_lin * a)[:, None], kc, r_lin)
+        else:
+            load = ((2.0 * N_n - N_nm1) * a)[:, None]
+        out = tr.finish_step(window.mapper, rail, xp, load)
         r_new = out[[1, 0, 2]]
         q = float(a @ r_new[:, 0])
         # m acc1 = P - k (u1 - q); u1 = u + dt v + dt^2/4 (acc + acc1)
-        c = DT * DT / 4.0
         acc1 = (rail_side_load - k_c * (u + DT * v + c * acc - q)) / (m_w + k_c * c)
         u1 = u + DT * v + c * (acc + acc1)
         v = v + 0.5 * DT * (acc + acc1)
         u, acc = u1, acc1
         N_nm1, N_n = N_n, k_c * (u - q)
-        r_nm1, r_n = r_n, r_new
+        r_n = r_new
         N_st[i] = N_n
         if not np.isfinite(N_n) or abs(N_n) > 1e9:
             N_st[i:] = np.nan

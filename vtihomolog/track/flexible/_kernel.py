@@ -400,7 +400,7 @@ def newmark_point_step(f, ptr, idx, m_val, c_val, perm, fv, fp, fs, fi, bv, bp, 
 
 
 # ---------------------------------------------------------------- implicit rail side
-#: DOF slots of one element in a block of :func:`implicit_point_step` (per rail: w, rw, w, rw,
+#: DOF slots of one element in a block of :func:`local_response` (per rail: w, rw, w, rw,
 #: v, rv, v, rv, phi, phi; rail 1 follows rail 0)
 BLOCK = 20
 

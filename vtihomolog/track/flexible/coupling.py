@@ -57,7 +57,7 @@ import numpy as np
 from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import DefinitionError, ModelBuildError
 from vtihomolog.track.flexible.assembly import BZ, W as _W_COMP
-from vtihomolog.track.flexible.stepper import Backend, RailLoads
+from vtihomolog.track.flexible.stepper import Backend, RailLoads, generalised_loads
 from vtihomolog.track.flexible.window import (DEFAULT_ABSORBING_ALPHA, DEFAULT_ABSORBING_LENGTH,
                                               DEFAULT_FRONT_LENGTH, DEFAULT_REAR_LENGTH,
                                               MovingWindowTrack)
@@ -751,10 +751,7 @@ class FlexibleTrackContact:
                 fy, fz, e = b.res_flat
             else:
                 _, fy, fz, e = self._wheel_loads()
-            gen[0] = fy
-            gen[1] = fz
-            np.multiply(e, fz, out=gen[2])
-            gen[2] -= h * fy
+            generalised_loads(fy, fz, e, h, out=gen)
             if b.compiled:
                 st.local_response_into(tr.mapper, self._rail, b.xl, gen, self._kc, self._r_lin, r, load)
             else:

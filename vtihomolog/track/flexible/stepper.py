@@ -548,7 +548,7 @@ class NewmarkStepper:
         -----
         ``B F[e] B^T`` is the displacement at the points of element e caused by unit point
         loads there within one Newmark step, the ``D`` of
-        :func:`~vtihomolog.track.flexible._kernel.implicit_point_step`.
+        :func:`~vtihomolog.track.flexible._kernel.local_response`.
         """
         if self._flex is None:
             self._rail_inverse(mapper)
@@ -602,11 +602,7 @@ class NewmarkStepper:
             if self._k.free_step(*self._kargs, self.x, self._work, self._buf, self._uf) != self._k.OK:
                 self._diverged()
             return
-        n = self.n
-        u, v, a = self.x[:n], self.x[n:2 * n], self.x[2 * n:]
-        rhs = self._Mr @ (self.a0 * u + self.a2 * v + self.a3 * a)
-        if self._C_has:
-            rhs += self._Cr @ (self.a1 * u + self.a4 * v + self.a5 * a)
+        rhs = self._history_rhs()
         self._uf[:] = self._solve(rhs)
         self._rhs_free = rhs
         if not np.isfinite(self._uf.sum()):
@@ -720,66 +716,31 @@ class NewmarkStepper:
             mapper.raise_status(st, rail, x)
             self.time += self.dt
             return out
-        n = self.n
         f = point_rows(mapper, rail, x).T @ load.T.ravel()
-        u_new = self._uf + self._solve(f)
-        if not np.isfinite(u_new.sum()):
-            self._diverged()
-        st = self.x
-        u, v, a = st[:n], st[n:2 * n], st[2 * n:]
-        a_new = self.a0 * (u_new - u) - self.a2 * v - self.a3 * a
-        v += self.dt * ((1.0 - self.gamma) * a + self.gamma * a_new)
-        a[:] = a_new
-        u[:] = u_new
-        self.time += self.dt
+        self._accept(self._uf + self._solve(f))
         return mapper.sample_array(self.u, self.v, rail, x, out)
-
-    def step_point_loads_implicit(self, mapper: PointMapper, rail, x, gen, kc, r_n, r_nm1,
-                                  z_out: np.ndarray | None = None,
-                                  out: np.ndarray | None = None) -> np.ndarray:
-        """One step with point loads whose contact stiffness is taken implicitly.
-
-        The load on the rail is ``gen - kc (r_{n+1} - 2 r_n + r_{n-1})``: the extrapolated
-        contact load corrected by the stiffness times the second difference of the rail
-        motion at the point (:meth:`begin_step`, :meth:`local_response` with ``r_lin = 2 r_n
-        - r_{n-1}``, :meth:`finish_step`).
-
-        Parameters
-        ----------
-        mapper, rail, x, gen, kc
-            As :meth:`local_response` ([m], [N, N, N m], [N/m, N/rad, N m/rad]).
-        r_n, r_nm1 : array_like (3, n_loads)
-            Rail motion (v, w, phi) at the points in the last two steps [m, m, rad].
-        z_out : ndarray (3, n_loads) or None
-            Receives ``kc r_{n+1}`` [N, N, N m].
-        out : ndarray (8, n_loads) or None
-            Receives the rail motion at the points after the step.
-
-        Returns
-        -------
-        ndarray (8, n_loads)
-            Rows of :meth:`PointMapper.sample_array`.
-        """
-        npt = np.asarray(x).shape[0]
-        kc = np.ascontiguousarray(kc, dtype=float).reshape(npt, 3, 3)
-        r_lin = 2.0 * np.asarray(r_n, float).reshape(3, npt) - np.asarray(r_nm1, float).reshape(3, npt)
-        self.begin_step()
-        r, load = self.local_response(mapper, rail, x, gen, kc, r_lin)
-        if z_out is not None:
-            z_out[:] = np.einsum("pab,bp->ap", kc, r)
-        return self.finish_step(mapper, rail, x, load, out)
 
     def step_reference(self, f: np.ndarray) -> None:
         """:meth:`step` by the numpy/scipy reference path."""
+        self._accept(self._solve(f + self._history_rhs()))
+
+    def _history_rhs(self) -> np.ndarray:
+        """``M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)`` of the current state [N, N m]
+        (reference path)."""
         n = self.n
-        x = self.x
-        u, v, a = x[:n], x[n:2 * n], x[2 * n:]
-        rhs = f + self._Mr @ (self.a0 * u + self.a2 * v + self.a3 * a)
+        u, v, a = self.x[:n], self.x[n:2 * n], self.x[2 * n:]
+        rhs = self._Mr @ (self.a0 * u + self.a2 * v + self.a3 * a)
         if self._C_has:
             rhs += self._Cr @ (self.a1 * u + self.a4 * v + self.a5 * a)
-        u_new = self._solve(rhs)
+        return rhs
+
+    def _accept(self, u_new: np.ndarray) -> None:
+        """Newmark update of v and a for the end-of-step displacement ``u_new`` [m, rad] and
+        the step's end (reference path)."""
         if not np.isfinite(u_new.sum()):
             self._diverged()
+        n = self.n
+        u, v, a = self.x[:n], self.x[n:2 * n], self.x[2 * n:]
         a_new = self.a0 * (u_new - u) - self.a2 * v - self.a3 * a
         v += self.dt * ((1.0 - self.gamma) * a + self.gamma * a_new)
         a[:] = a_new
@@ -812,33 +773,21 @@ def point_rows(mapper: PointMapper, rail, x) -> sp.csr_matrix:
     model abscissa ``x[p]`` [m]) through the element shape functions, as
     :meth:`PointMapper.sample_array`; its transpose distributes generalised point loads.
     """
-    rail = np.asarray(rail, np.int64)
-    x = np.asarray(x, float)
-    J = element_block_dofs(mapper)
-    s = (x - mapper.x0) / mapper.L
-    if np.any((s < -1e-9) | (s > mapper.ne + 1e-9)):
-        raise ModelBuildError("a point is outside the modelled track section")
-    e = np.minimum(s.astype(np.int64), mapper.ne - 1)
-    xi = s - e
-    pw = np.vstack([np.ones_like(xi), xi, xi * xi, xi ** 3]).T          # (npt, 4)
+    w = mapper.weights(rail, x)
+    npt = np.asarray(x).size
     rows, cols, vals = [], [], []
-    for p in range(x.size):
-        c0 = 10 * rail[p]
-        nw = pw[p] @ mapper.kcoef[0]
-        for k in range(4):
-            rows.append(3 * p + 1); cols.append(J[e[p], c0 + k]); vals.append(nw[k])
-        if mapper.lateral:
-            nv = pw[p] @ mapper.kcoef[2]
-            for k in range(4):
-                rows.append(3 * p); cols.append(J[e[p], c0 + 4 + k]); vals.append(nv[k])
-            rows += [3 * p + 2, 3 * p + 2]
-            cols += [J[e[p], c0 + 8], J[e[p], c0 + 9]]
-            vals += [1.0 - xi[p], xi[p]]
-    n = mapper.model.n_dofs
-    return sp.csr_matrix((vals, (rows, cols)), shape=(3 * x.size, n))
+    for row, key in ((1, "w"), (0, "v"), (2, "phi")):
+        if key not in w:                     # vertical-only model: no v, phi
+            continue
+        idx, coef = w[key]
+        rows.append(np.repeat(3 * np.arange(npt) + row, idx.shape[1]))
+        cols.append(idx.ravel())
+        vals.append(coef.ravel())
+    return sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                         shape=(3 * npt, mapper.model.n_dofs))
 
 
-def generalised_loads(fy, fz, lateral_offset, head_height: float) -> np.ndarray:
+def generalised_loads(fy, fz, lateral_offset, head_height: float, out: np.ndarray | None = None) -> np.ndarray:
     """Rail point loads as (lateral force, vertical force, torque about the rail axis).
 
     Parameters
@@ -849,6 +798,8 @@ def generalised_loads(fy, fz, lateral_offset, head_height: float) -> np.ndarray:
         Lateral position of the vertical force from the torsion centre, +y [m].
     head_height : float
         Height of the lateral force above the torsion centre [m].
+    out : ndarray (3, n) or None
+        Array to write to (the per-step call of the coupling).
 
     Returns
     -------
@@ -857,7 +808,13 @@ def generalised_loads(fy, fz, lateral_offset, head_height: float) -> np.ndarray:
     """
     fy = np.asarray(fy, float)
     fz = np.asarray(fz, float)
-    return np.vstack([fy, fz, np.asarray(lateral_offset, float) * fz - head_height * fy])
+    if out is None:
+        out = np.empty((3, fy.size))
+    out[0] = fy
+    out[1] = fz
+    np.multiply(lateral_offset, fz, out=out[2])
+    out[2] -= head_height * fy
+    return out
 
 
 def static_solution(model: TrackModel, f: np.ndarray) -> np.ndarray:
