@@ -15,7 +15,9 @@ constant factor, with one Newton iteration (as FlexibleTrackContact does). Check
    implicit rail side as in the coupling (contact load and stiffness at the predicted wheel and
    the rail at t_n, one Newton iteration), (c) staggered with the explicit extrapolated load. (b) follows (a) within
    2 % of the peak contact force over 20 ms at dt = 1e-4 s; (c) does not (it grows), i.e. the
-   correction is what makes the stiff contact stable at this step.
+   correction is what makes the stiff contact stable at this step;
+4. the same with a contact damper against the rail's vertical velocity (RailVelocity.VERTICAL)
+   on a tread normal, against the monolithic solution with that damper.
 """
 from __future__ import annotations
 
@@ -98,63 +100,84 @@ def test_element_flexibility_is_the_block_of_the_inverse():
         np.testing.assert_allclose(F[e][np.ix_(ok, ok)], blk, rtol=1e-9, atol=1e-9 * np.abs(blk).max())
 
 
-def _monolithic_and_staggered(window, k_c, n_steps, implicit, rail_side_load=50e3, m_w=600.0):
-    """Wheel mass on a linear contact spring along a flange normal, 3 ways (see module doc)."""
+def _monolithic_and_staggered(window, k_c, n_steps, implicit, rail_side_load=50e3, m_w=600.0,
+                              c_c=0.0, rail_velocity=True, angle_deg=60.0):
+    """Wheel mass on a linear contact spring (and damper) along a flange normal, 3 ways (see
+    module doc). The damper ``c_c`` [N s/m] acts on the wheel's normal velocity against the
+    rail's vertical velocity seen along the normal (kinematics ``(0, n_z, 0)``, as the contact
+    is given it with ``RailVelocity.VERTICAL``); ``rail_velocity=False`` gives the staggered
+    scheme no rail velocity (``RailVelocity.NONE``: the damper acts on the wheel alone)."""
     m = window.model
     n = m.n_dofs
     h = float(window.mapper.kgeo[2])
-    gamma = np.deg2rad(60.0)
+    gamma = np.deg2rad(angle_deg)
     nvec = np.array([np.sin(gamma), -np.cos(gamma)])          # force on the left rail (y, z)
     ell = -0.03                                                 # gauge side of the left rail
     a = np.array([nvec[0], nvec[1], -h * nvec[0] + ell * nvec[1]])   # (v, w, phi)
+    a_d = np.array([0.0, nvec[1], 0.0])                         # damper: rail vertical velocity
     xp = np.array([window.anchor])
     rail = np.array([0])
     Bp = point_rows(window.mapper, rail, xp)                   # rows v, w, phi
     aB = np.asarray(Bp.T @ a).ravel()
-    # (a) monolithic: DOFs [track, wheel]; potential k/2 (u_w - aB.u)^2
+    adB = np.asarray(Bp.T @ a_d).ravel()
+    # (a) monolithic: DOFs [track, wheel]; potential k/2 (u_w - aB.u)^2, damper force
+    # c (u_w' - adB.u') along the normal
     Ka = sp.bmat([[m.K + k_c * sp.csr_matrix(np.outer(aB, aB)), sp.csr_matrix(-k_c * aB[:, None])],
                   [sp.csr_matrix(-k_c * aB[None, :]), sp.csr_matrix([[k_c]])]]).tocsc()
     Ma = sp.block_diag([m.M, sp.csr_matrix([[m_w]])]).tocsc()
-    Ca = sp.block_diag([m.damping_time_domain(), sp.csr_matrix((1, 1))]).tocsc()
+    Ca = sp.bmat([[m.damping_time_domain() + c_c * sp.csr_matrix(np.outer(aB, adB)),
+                   sp.csr_matrix(-c_c * aB[:, None])],
+                  [sp.csr_matrix(-c_c * adB[None, :]), sp.csr_matrix([[c_c]])]]).tocsc()
     mono = NewmarkStepper(Ma, Ca, Ka, DT, backend=Backend.NUMPY)
     f = np.zeros(n + 1)
     f[-1] = rail_side_load
     N_mono = np.empty(n_steps)
     for i in range(n_steps):
         mono.step(f)
-        N_mono[i] = k_c * (mono.u[-1] - aB @ mono.u[:n])
+        N_mono[i] = (k_c * (mono.u[-1] - aB @ mono.u[:n])
+                     + c_c * (mono.v[-1] - adB @ mono.v[:n]))
     # (b)/(c) staggered: track first, then the wheel's own implicit Newmark step against the
     # rail at t_n+1. (b) as FlexibleTrackContact with RailSide.IMPLICIT: the contact load and
     # stiffness at the wheel predicted to t_n+1 and the rail at t_n, the rail motion solved with
-    # the load linearised in it, once more about that motion, then the step completed. (c) the
+    # the load linearised in it (the damper through the Newmark velocity of the rail, gain
+    # gamma / (beta dt) = 2 / dt), once more about that motion, then the step completed. (c) the
     # explicit rail side: the load extrapolated from the last two contact forces.
     tr = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMBA)
-    kc = (k_c * np.outer(a, a))[None]
+    gain = 2.0 / DT if rail_velocity else 0.0
+    kc = (k_c * np.outer(a, a) + c_c * gain * np.outer(a, a_d))[None]
     u = v = acc = 0.0
     N_n = N_nm1 = 0.0
     r_n = np.zeros((3, 1))
+    wd_n = 0.0
     N_st = np.empty(n_steps)
     c = DT * DT / 4.0
     for i in range(n_steps):
         tr.begin_step()
         if implicit:
             u_pred = u + DT * v + 0.5 * DT * DT * acc          # end-of-step predictor
+            v_pred = v + DT * acc
             r_lin = r_n
             for _ in range(2):                                 # DEFAULT_RAIL_ITERATIONS
-                N_lin = k_c * (u_pred - float(a @ r_lin[:, 0]))
+                qd = a_d[1] * (gain * (r_lin[1, 0] - r_n[1, 0]) - wd_n) if rail_velocity else 0.0
+                N_lin = k_c * (u_pred - float(a @ r_lin[:, 0])) + c_c * (v_pred - qd)
                 r_lin, load = tr.local_response(window.mapper, rail, xp, (N_lin * a)[:, None], kc, r_lin)
         else:
             load = ((2.0 * N_n - N_nm1) * a)[:, None]
         out = tr.finish_step(window.mapper, rail, xp, load)
         r_new = out[[1, 0, 2]]
+        wd_new = float(out[5, 0])
         q = float(a @ r_new[:, 0])
-        # m acc1 = P - k (u1 - q); u1 = u + dt v + dt^2/4 (acc + acc1)
-        acc1 = (rail_side_load - k_c * (u + DT * v + c * acc - q)) / (m_w + k_c * c)
+        qd = a_d[1] * wd_new if rail_velocity else 0.0
+        # m acc1 = P - k (u1 - q) - c (v1 - qd); u1 = u + dt v + dt^2/4 (acc + acc1),
+        # v1 = v + dt/2 (acc + acc1)
+        acc1 = ((rail_side_load - k_c * (u + DT * v + c * acc - q) - c_c * (v + 0.5 * DT * acc - qd))
+                / (m_w + k_c * c + 0.5 * DT * c_c))
         u1 = u + DT * v + c * (acc + acc1)
         v = v + 0.5 * DT * (acc + acc1)
         u, acc = u1, acc1
-        N_nm1, N_n = N_n, k_c * (u - q)
+        N_nm1, N_n = N_n, k_c * (u - q) + c_c * (v - qd)
         r_n = r_new
+        wd_n = wd_new
         N_st[i] = N_n
         if not np.isfinite(N_n) or abs(N_n) > 1e9:
             N_st[i:] = np.nan
@@ -173,3 +196,23 @@ def test_staggered_implicit_rail_side_follows_the_monolithic_solution(window, k_
     _, N_exp = _monolithic_and_staggered(window, k_c, n_steps, implicit=False)
     err_exp = np.abs(N_exp - N_mono)
     assert not np.all(np.isfinite(err_exp)) or np.nanmax(err_exp) > 0.2 * peak
+
+
+@pytest.mark.parametrize("k_c", [2e8, 1e9])
+def test_contact_damping_on_the_rail_velocity_follows_the_monolithic_solution(window, k_c):
+    """The contact's normal damping against the rail's vertical velocity (RailVelocity.VERTICAL:
+    the Newmark velocity of the rail within the implicit iterations, linearised with the gain
+    gamma / (beta dt) in the contact stiffness) against the monolithic Newmark solution with the
+    damper between wheel and rail: within 1.5 % of the peak force (measured 0.72 / 0.90 %) on a
+    tread normal, damper 3e5 N s/m (two loaded points at the default 1e5 N s/m are 2e5). Without
+    the rail velocity (RailVelocity.NONE, the damper against the ground) the error is > 3 %
+    (measured 9.7 / 3.5 %): the damper is what the comparison sees."""
+    n_steps = 200
+    N_mono, N_vert = _monolithic_and_staggered(window, k_c, n_steps, implicit=True, c_c=3e5,
+                                               angle_deg=0.0)
+    peak = np.abs(N_mono).max()
+    assert peak > 50e3
+    assert np.nanmax(np.abs(N_vert - N_mono)) <= 0.015 * peak
+    _, N_none = _monolithic_and_staggered(window, k_c, n_steps, implicit=True, c_c=3e5,
+                                          angle_deg=0.0, rail_velocity=False)
+    assert np.nanmax(np.abs(N_none - N_mono)) > 0.03 * peak

@@ -24,7 +24,7 @@ from conftest import REPO_ROOT
 from vtihomolog.definitions import load_vehicle
 from vtihomolog.errors import DefinitionError
 from vtihomolog.track.flexible.coupling import (DEFAULT_RAIL_ITERATIONS, GRID_TOLERANCE, ContactTime,
-                                                CouplingOptions, RailSide, grid_cell)
+                                                CouplingOptions, RailSide, RailVelocity, grid_cell)
 
 sys.path.insert(0, str(REPO_ROOT / "tests" / "integration"))
 from test_flexible_coupling_harness import run  # noqa: E402
@@ -79,6 +79,59 @@ def test_vertical_stiffness_against_finite_differences_of_the_contact():
     assert (np.abs(K[..., 1, 0]) < 0.1 * kw).all() and (np.abs(J[..., 1, 0]) < 0.1 * jw).all()
 
 
+def test_damping_column_against_finite_differences_in_the_rail_vertical_velocity():
+    """``velocity_gain`` adds the normal damping's dependence on the rail's vertical velocity:
+    ``K(g) - K(0) = g * (-d load / d w_dot)``. Reference: central differences of the generalised
+    rail load in ``RailState.vertical_velocity`` through the contact itself (N = N_H - c_n w_n,
+    linear in the velocity while in contact; the creep forces follow N, which the matrix
+    with ``creep=True`` scales with), and the closed form ``c_n cos^2(delta)`` per loaded
+    point. Tolerance 2 % on the vertical term (measured 0.17 %)."""
+    model, prov = _tread_contact()
+    c = prov.contact
+    state = model.state()
+    c.compute(state.time, state)
+    gain = 2.0 / 1e-4                                    # Newmark gamma / (beta dt) at 1e-4 s
+    K0 = c.rail_contact_stiffness(prov.h, creep=True).copy()
+    K1 = c.rail_contact_stiffness(prov.h, creep=True, velocity_gain=gain).copy()
+    D = (K1 - K0) / gain                                 # [N s/m] columns of the damping
+    p0 = c.rail_state.packed.copy()
+    h = prov.h
+
+    def gen():
+        out = np.zeros((3, c.n_wheelsets, 2))
+        c.rail_load_resultants(out)
+        fy, fz, e = out
+        return np.stack([fy, fz, e * fz - h * fy])
+
+    dv = 1e-3                                            # [m/s]
+    gs = []
+    for sgn in (1.0, -1.0):
+        p = p0.copy()
+        p[4] += sgn * dv                                 # row 4: vertical_velocity
+        c.rail_state.packed[:] = p
+        c.compute(state.time, state)
+        gs.append(gen())
+    c.rail_state.packed[:] = p0
+    c.compute(state.time, state)
+    Jv = -(gs[0] - gs[1]).transpose(1, 2, 0) / (2.0 * dv)     # (W, 2, 3) column of w_dot
+    cn = c.settings.normal_damping
+    out = c.outputs()
+    # closed form of the law: c_n cos^2(delta) per loaded point (vertical velocity along the
+    # normal, normal force back to the vertical); two-point tread contact here
+    closed = cn * (np.cos(out["contact_angle [rad]"]) ** 2 * out["in_contact [-]"]).sum(axis=-1)
+    assert (out["n_contacts [-]"] >= 1).all()
+    np.testing.assert_allclose(Jv[..., 1], closed, rtol=0.02)
+    np.testing.assert_allclose(D[..., 1, 1], Jv[..., 1], rtol=0.02)
+    # the lateral load's dependence (the rail's vertical velocity also changes the lateral
+    # creepage on the inclined contact plane, which the matrix does not linearise) is small
+    assert (np.abs(D[..., 0, 1]) < 0.1 * D[..., 1, 1]).all() and (np.abs(Jv[..., 0]) < 0.1 * Jv[..., 1]).all()
+    # only the vertical column: the contact is given no lateral or roll rail velocity
+    np.testing.assert_array_equal(D[..., :, 0], 0.0)
+    np.testing.assert_array_equal(D[..., :, 2], 0.0)
+    with pytest.raises(DefinitionError, match="velocity_gain"):
+        c.rail_contact_stiffness(prov.h, velocity_gain=-1.0)
+
+
 def test_stiffness_is_zero_without_contact_and_symmetric_without_creep():
     model, prov = _tread_contact()
     c = prov.contact
@@ -109,6 +162,14 @@ def test_coupling_options_of_the_rail_side():
         CouplingOptions(contact_time=ContactTime.END, rail_side=RailSide.EXPLICIT, rail_iterations=2)
     with pytest.raises(DefinitionError, match="RailSide"):
         CouplingOptions(contact_time=ContactTime.END, rail_side="implicit")
+    assert end.rail_velocity_used is RailVelocity.VERTICAL
+    assert CouplingOptions().rail_velocity_used is RailVelocity.NONE
+    assert CouplingOptions(contact_time=ContactTime.END,
+                           rail_velocity=RailVelocity.NONE).rail_velocity_used is RailVelocity.NONE
+    with pytest.raises(DefinitionError, match="VERTICAL needs rail_side IMPLICIT"):
+        CouplingOptions(rail_velocity=RailVelocity.VERTICAL)
+    with pytest.raises(DefinitionError, match="RailVelocity"):
+        CouplingOptions(contact_time=ContactTime.END, rail_velocity="vertical")
 
 
 def test_grid_cell_counts_each_dt_interval_once():

@@ -674,9 +674,11 @@ def rail_load_resultants(o_pvec, o_pt, c_rail_lateral, out):
 
 @njit(cache=True)
 def rail_contact_stiffness(o_pvec, o_pt, c_in, c_pen, c_angle, c_rail_lateral, c_nh, c_n,
-                           head_height, creep, out):
+                           head_height, creep, vertical_damping, out):
     """Compiled :meth:`vtihomolog.contact.wheel_rail.WheelRailContact.rail_contact_stiffness`
-    on the work arrays ``o_pvec``, ``o_pt``: ``out`` (W, 2, 3, 3) [N/m, N/rad, N m/rad]."""
+    on the work arrays ``o_pvec``, ``o_pt``: ``out`` (W, 2, 3, 3) [N/m, N/rad, N m/rad].
+    ``vertical_damping`` [N/m] is the normal damping times the rate of the rail's vertical
+    velocity with its displacement (0: rail velocities not given to the contact)."""
     W = o_pt.shape[0]
     for i in range(W):
         for side in range(2):
@@ -705,3 +707,6 @@ def rail_contact_stiffness(o_pvec, o_pt, c_in, c_pen, c_angle, c_rail_lateral, c
                 for a in range(3):
                     for b in range(3):
                         k[a, b] += kn * gv[a] * av[b]
+                    # the normal damping sees the rail's vertical velocity only (no roll or
+                    # lateral rail velocity is given to the contact): kinematics (0, nz, 0)
+                    k[a, 1] += vertical_damping * gv[a] * nz

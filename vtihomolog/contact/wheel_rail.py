@@ -1137,7 +1137,8 @@ class WheelRailContact:
             return out
         return rail_load_resultants(self._pvec[:, :, :, 3], self._pt[..., _C["rail_lateral"]], out)
 
-    def rail_contact_stiffness(self, head_height: float, out=None, creep: bool = False) -> np.ndarray:
+    def rail_contact_stiffness(self, head_height: float, out=None, creep: bool = False,
+                               velocity_gain: float = 0.0) -> np.ndarray:
         """Stiffness of each wheel's contact against the motion of its rail, after the last
         :meth:`compute`.
 
@@ -1148,6 +1149,15 @@ class WheelRailContact:
             force on the rail [m].
         out : ndarray, shape (W, 2, 3, 3), optional
             C-contiguous float array to write into.
+        creep : bool
+            Scale the point's whole force (normal and creep) with the change of N instead of
+            the normal force only.
+        velocity_gain : float
+            Rate ``d(w_dot)/dw`` of the rail's vertical velocity with its vertical displacement
+            under the track's integrator [1/s] (``gamma / (beta dt)`` for Newmark), when the
+            contact is given the rail's vertical velocity (``RailState.vertical_velocity``);
+            the normal damping then adds ``c_n velocity_gain`` to ``k_n`` along the vertical
+            (kinematics ``(0, n_z, 0)``: no lateral or roll rail velocity). 0: none.
 
         Returns
         -------
@@ -1173,9 +1183,14 @@ class WheelRailContact:
         range they scale with N^(2/3), so the creep part is over-estimated there by up to 1.5:
         the matrix linearises the step, it does not enter the physics. The point kinematics
         are those the contact is given (``RailState``: lateral ``v - h phi``, vertical
-        ``w + l phi``); rail velocities do not enter (the contact is given none on the
-        flexible track, ``CouplingOptions.rail_velocity_cutoff`` 0).
+        ``w + l phi``). The normal damping ``N = N_H - c_n w_n`` depends on the rail's
+        velocity; with ``velocity_gain`` its vertical part is linearised through the
+        integrator's velocity update (``tests/unit/test_rail_contact_stiffness.py``: the
+        damping column against finite differences of the loads in the rail's vertical
+        velocity).
         """
+        if not (np.isfinite(velocity_gain) and velocity_gain >= 0.0):
+            raise DefinitionError(f"velocity_gain must be finite and >= 0 1/s, got {velocity_gain!r}")
         W = self.n_wheelsets
         if out is None:
             out = np.empty((W, 2, 3, 3))
@@ -1184,7 +1199,8 @@ class WheelRailContact:
             raise DefinitionError(f"out must be a C-contiguous float array of shape ({W}, 2, 3, 3)")
         from vtihomolog.contact._kernel import rail_contact_stiffness as fn
         fn(self._pvec, self._pt, _C["in_contact"], _C["penetration"], _C["contact_angle"],
-           _C["rail_lateral"], _C["N_hertz"], _C["N"], float(head_height), bool(creep), out)
+           _C["rail_lateral"], _C["N_hertz"], _C["N"], float(head_height), bool(creep),
+           float(velocity_gain) * float(self.settings.normal_damping), out)
         return out
 
     def wheelset_loads(self) -> tuple[np.ndarray, np.ndarray]:

@@ -158,6 +158,27 @@ class RailSide(enum.Enum):
     IMPLICIT = "implicit"
 
 
+class RailVelocity(enum.Enum):
+    """Which rail velocities the contact is given on the implicit rail side (its normal damping
+    ``N = N_H - c_n w_n`` and creepages use the rail's velocity at the contact).
+
+    NONE: none; the normal damping then acts on the wheel's velocity against the undeflected
+    rail, i.e. against the ground (on a rail vibrating under the wheel it cancelled the Hertz
+    force of a loaded wheel for single steps: 0.9 % of the steps of the simple LRV at 40 km/h on
+    CRTS II, docs/track_structures.md).
+    VERTICAL: the rail's vertical velocity at the wheel, at ``t_{n+1}`` under the track's
+    Newmark rule (``w_dot = gamma / (beta dt) (w - w_n) + (1 - gamma / beta) w_dot_n``) within
+    the implicit iterations, linearised in the contact stiffness
+    (``WheelRailContact.rail_contact_stiffness(velocity_gain=...)``), and the track's own
+    velocity at ``t_{n+1}`` for the vehicle; no lateral or roll rail velocity (their lateral
+    creep damping, ~5e5 N s/m on a rail of a few tens of kg, is not linearised and was unstable
+    when fed back explicitly).
+    """
+
+    NONE = "none"
+    VERTICAL = "vertical"
+
+
 @dataclass(frozen=True)
 class CouplingOptions:
     """Settings of :class:`FlexibleTrackContact` (all reported by its ``metadata``).
@@ -224,6 +245,10 @@ class CouplingOptions:
         otherwise. With flange contact the contact point moves over the gauge corner with the
         rail roll, which the linearisation does not see; one iteration more makes dt = 1e-4 s
         reproduce the 2.5e-5 s solution (docs/track_structures.md, "Time-step limit").
+    rail_velocity : RailVelocity or None
+        IMPLICIT only: rail velocities given to the contact (:class:`RailVelocity`). None:
+        VERTICAL for IMPLICIT, NONE otherwise (EXPLICIT uses ``rail_velocity_cutoff``).
+        Resolved in :attr:`rail_velocity_used`.
     """
 
     rear_length: float = DEFAULT_REAR_LENGTH
@@ -243,6 +268,14 @@ class CouplingOptions:
     contact_time: ContactTime = ContactTime.START
     rail_side: RailSide | None = None
     rail_iterations: int | None = None
+    rail_velocity: RailVelocity | None = None
+
+    @property
+    def rail_velocity_used(self) -> RailVelocity:
+        """``rail_velocity``, or its default for the rail side used when None."""
+        if self.rail_velocity is not None:
+            return self.rail_velocity
+        return RailVelocity.VERTICAL if self.rail_side_used is RailSide.IMPLICIT else RailVelocity.NONE
 
     @property
     def rail_side_used(self) -> RailSide:
@@ -272,6 +305,11 @@ class CouplingOptions:
             raise DefinitionError(f"CouplingOptions.rail_iterations must be an int >= 1, got {it!r}")
         if self.rail_iterations_used > 1 and self.rail_side_used is not RailSide.IMPLICIT:
             raise DefinitionError("CouplingOptions.rail_iterations > 1 needs rail_side IMPLICIT")
+        if self.rail_velocity is not None and not isinstance(self.rail_velocity, RailVelocity):
+            raise DefinitionError(f"CouplingOptions.rail_velocity must be a RailVelocity, got {self.rail_velocity!r}")
+        if self.rail_velocity_used is RailVelocity.VERTICAL and self.rail_side_used is not RailSide.IMPLICIT:
+            raise DefinitionError("CouplingOptions.rail_velocity VERTICAL needs rail_side IMPLICIT "
+                                  "(rail_side EXPLICIT gives rail velocities with rail_velocity_cutoff)")
         if not isinstance(self.contact_time, ContactTime):
             raise DefinitionError(f"CouplingOptions.contact_time must be a ContactTime, got {self.contact_time!r}")
         if self.contact_time is ContactTime.END and self.substeps != 1:
@@ -335,6 +373,15 @@ class FlexibleTrackContact:
         self.track = track
         self.dt = float(dt)
         self.bodies = contact.bodies
+        st = track.stepper
+        self._vertical_velocity = self.options.rail_velocity_used is RailVelocity.VERTICAL
+        if self._vertical_velocity and abs(st.gamma - 2.0 * st.beta) > 1e-12:
+            # the velocity update then needs the rail acceleration at the wheel, not sampled
+            raise ModelBuildError(f"rail_velocity VERTICAL needs a Newmark rule with gamma = 2 beta, "
+                                  f"the track has beta {st.beta:g}, gamma {st.gamma:g}")
+        #: d(w_dot_n+1)/d(w_n+1) of the track's Newmark rule [1/s] and the w_dot_n factor [-]
+        self._velocity_gain = st.gamma / (st.beta * st.dt) if self._vertical_velocity else 0.0
+        self._velocity_carry = 1.0 - st.gamma / st.beta
         Wn = contact.n_wheelsets
         self.n_wheelsets = Wn
         self._rail = np.tile(np.array([0, 1], np.int64), Wn)          # (2W,) wheel order w0l, w0r, ...
@@ -464,6 +511,8 @@ class FlexibleTrackContact:
                 else:
                     self._vel_filt += self._vel_gain * (raw - self._vel_filt)
                 pk[3:6] = self._vel_filt
+        if self._vertical_velocity:
+            pk[4] = smp[5]                   # the track's own w_dot at the wheels
         self._rs_cache = g.cache
         return g.rail_state
 
@@ -739,7 +788,15 @@ class FlexibleTrackContact:
         b = self._implicit_buffers()
         tr.begin_step(float(x.max()))
         np.subtract(x, tr.origin, out=b.xl)
-        c.rail_state = self._rail_state()
+        rs = self._rail_state()
+        vertical = self._vertical_velocity
+        if vertical:
+            smp = self._smp
+            b.w_n[:] = smp[0]
+            b.w_dot_n[:] = smp[5]
+            # w_dot_n+1 of the rail left at w_n (the linearisation point of the first load)
+            np.multiply(b.w_dot_n, self._velocity_carry, out=rs.vertical_velocity.reshape(-1))
+        c.rail_state = rs
         c.compute(t, state)
         self._update_rail_contact()
         n_it = self.options.rail_iterations_used
@@ -761,7 +818,13 @@ class FlexibleTrackContact:
                 smp[0] = r[1]
                 smp[1] = r[0]
                 smp[2] = r[2]
-                c.rail_state = self._rail_state(sampled=True)
+                rs = self._rail_state(sampled=True)
+                if vertical:
+                    vz = rs.vertical_velocity.reshape(-1)
+                    np.subtract(r[1], b.w_n, out=vz)
+                    vz *= self._velocity_gain
+                    vz += self._velocity_carry * b.w_dot_n
+                c.rail_state = rs
                 c.compute(t, state)
                 self._update_rail_contact()
         tr.finish_step(self._rail, x, load, out=self._smp)
@@ -777,6 +840,7 @@ class FlexibleTrackContact:
         res = np.zeros((3, self.n_wheelsets, 2))
         st = self.track.stepper
         b = SimpleNamespace(track=self.track, contact=c, xl=np.zeros(n), gen=np.zeros((3, n)),
+                            w_n=np.zeros(n), w_dot_n=np.zeros(n),
                             r=np.zeros((3, n)), load=np.zeros((3, n)), res=res,
                             res_flat=res.reshape(3, n), views=views,
                             h=float(self.track.mapper.kgeo[2]),
@@ -792,7 +856,8 @@ class FlexibleTrackContact:
         self._r_lin[1] = smp[0]
         self._r_lin[2] = smp[2]
         kc = self.contact.rail_contact_stiffness(self.track.mapper.kgeo[2],
-                                                 self._kc.reshape(self.n_wheelsets, 2, 3, 3))
+                                                 self._kc.reshape(self.n_wheelsets, 2, 3, 3),
+                                                 velocity_gain=self._velocity_gain)
         if not self.track.model.lateral:
             kc[..., 0, :] = 0.0            # laterally rigid rails: vertical stiffness only
             kc[..., :, 0] = 0.0
@@ -987,6 +1052,16 @@ class FlexibleTrackContact:
              "reason": "track steps per engine step, each linearised about the last rail motion "
                        "(implicit rail side; 2 reproduce the dt = 2.5e-5 s flange forces at 1e-4 s)",
              "unconfirmed": False},
+            {"key_path": "track.coupling.rail_velocity", "value": o.rail_velocity_used.value,
+             "reason": ("the contact's normal damping sees the rail's vertical velocity at the wheel "
+                        "(Newmark velocity of the implicit iterations, linearised in the contact "
+                        "stiffness); lateral and roll rail velocities are not given to the contact"
+                        if o.rail_velocity_used is RailVelocity.VERTICAL else
+                        "no rail velocity given to the contact: its normal damping acts on the wheel "
+                        "velocity against the undeflected rail"
+                        + ("" if o.rail_velocity_cutoff == 0.0 else
+                           f" (rail velocities low-pass filtered at {o.rail_velocity_cutoff:g} Hz)")),
+             "unconfirmed": False},
             {"key_path": "track.coupling.substeps", "value": str(o.substeps),
              "reason": "track advanced every n-th vehicle step with averaged loads", "unconfirmed": False},
             {"key_path": "track.coupling.load_height", "value": f"{self.h:g} m above the torsion centre",
@@ -1013,6 +1088,7 @@ class FlexibleTrackContact:
                 "time_step [s]": float(tr.stepper.dt), "substeps": o.substeps,
                 "contact_time": o.contact_time.value, "rail_side": o.rail_side_used.value,
                 "rail_iterations": o.rail_iterations_used,
+                "rail_velocity": o.rail_velocity_used.value,
                 "retried_steps": int(self.retried_steps),
                 "off_grid_calls": int(self.off_grid_calls),
                 "integrator": "Newmark average acceleration (beta 1/4, gamma 1/2)",

@@ -1,0 +1,72 @@
+"""The contact's normal damping on the flexible track sees the rail's vertical velocity.
+
+The normal force of a point is ``N = N_H - c_n w_n`` (Hertz plus a numerical damping, ``w_n``
+the normal slip velocity of wheel against rail). Given no rail velocity (``RailVelocity.NONE``,
+the implicit rail side's only form up to session 4), the damper acts on the wheel's velocity
+against the undeflected rail, i.e. against the ground: a wheel riding on a rail vibrating under
+it lost its whole force for single steps (N clipped at 0 with the penetration positive). Case:
+the simple LRV (seed 003) at 40 km/h on the CRTS II slab of mountain_3km from s = 1302 m, where
+the seed-003 section study found "contact loss" on the tangent with window-mean wheel loads
+>= 19 kN (reports/magalhaes2016/README.md): 19 of 8600 steps (4 m) had a wheel without contact
+force in the evaluation the vehicle gets, none with the rail's vertical velocity
+(``RailVelocity.VERTICAL``, the default). Reference: physical, a wheel loaded with 20-24 kN
+(static 22 kN, standard deviation < 1.5 kN here) does not leave the rail.
+
+The scheme itself (the rail's Newmark velocity linearised in the implicit iterations) is
+checked against the monolithic solution in tests/unit/test_flexible_implicit.py and the
+damping column of the contact stiffness against finite differences in
+tests/unit/test_rail_contact_stiffness.py.
+"""
+from __future__ import annotations
+
+import collections
+import dataclasses
+
+import numpy as np
+import pytest
+
+from vtihomolog.contact import wheel_rail
+from vtihomolog.contact.wheel_rail import _C
+from vtihomolog.simulate import run_case
+from vtihomolog.track.flexible.coupling import ContactTime, CouplingOptions, RailVelocity
+from vtihomolog.track.track_loader import load_track
+
+
+def _run(monkeypatch, mode):
+    """Per engine step, the contact evaluations: rail vertical velocity given to the contact and
+    the number of points carrying force per wheel."""
+    calls = collections.defaultdict(list)
+    compute = wheel_rail.WheelRailContact.compute
+
+    def spy(self, t, state):
+        out = compute(self, t, state)
+        calls[t].append((self.rail_state.vertical_velocity.copy(),
+                         self._pt[..., _C["in_contact"]].sum(axis=2).copy()))
+        return out
+
+    monkeypatch.setattr(wheel_rail.WheelRailContact, "compute", spy)
+    tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
+    res = run_case("lrv_magalhaes2016", tr, 40 / 3.6, "simple", None, start=1302.0, distance=4.0,
+                   settle_time=0.5,
+                   track_coupling=CouplingOptions(contact_time=ContactTime.END, rail_velocity=mode))
+    monkeypatch.setattr(wheel_rail.WheelRailContact, "compute", compute)
+    steps = [v for t, v in calls.items() if t > 0 and len(v) == 3]   # implicit: 3 per step
+    return res, steps
+
+
+@pytest.mark.parametrize("mode", [RailVelocity.VERTICAL, RailVelocity.NONE])
+def test_no_loaded_wheel_loses_its_force_with_the_rail_velocity(monkeypatch, mode):
+    res, steps = _run(monkeypatch, mode)
+    assert res.success
+    assert len(steps) > 8000
+    lost = sum(int((final[1] == 0).any()) for *_, final in steps)
+    q = res.to_pandas()[[f"w{i}{s}.Q [N]" for i in range(1, 5) for s in "lr"]]
+    assert (q.min() > 15e3).all()                     # every wheel loaded throughout
+    w_dot = np.array([final[0] for *_, final in steps])
+    if mode is RailVelocity.VERTICAL:
+        assert lost == 0
+        assert np.sqrt(np.mean(w_dot ** 2)) > 1e-4    # the rail's velocity reached the contact
+    else:
+        assert lost > 5                               # the defect the default removes
+        assert not w_dot.any()
+    assert res.metadata["flexible_track"]["rail_velocity"] == mode.value
