@@ -10,10 +10,12 @@ round-off level (1e-9 relative) unless stated.
 from __future__ import annotations
 
 import dataclasses
+import sys
 
 import numpy as np
 import pytest
 
+from conftest import REPO_ROOT
 from vtihomolog.definitions import load_vehicle
 from vtihomolog.definitions.vehicle import ContactLaw
 from vtihomolog.engine import EngineOptions, build_vehicle_model
@@ -21,27 +23,19 @@ from vtihomolog.engine.connector_uf import UserFunctionLayout, add_clearance_use
 from vtihomolog.engine.providers import ClearanceJointProvider, generalized_loads
 from vtihomolog.errors import ModelBuildError
 
+sys.path.insert(0, str(REPO_ROOT / "tests" / "unit"))
+from guide_push import AxleboxGuidePush  # noqa: E402
+
 
 @pytest.fixture(scope="module")
 def lrv():
     return load_vehicle("lrv_magalhaes2016", variant="detailed")
 
 
-class _Push:
-    def __init__(self, model):
-        names = model.body_names
-        self.bodies = np.array([k for k, n in enumerate(names) if n.startswith("axlebox")])
-        self.F = np.zeros((len(names), 3))
-        self.F[self.bodies, 1] = 4.0e3
-
-    def compute(self, t, state):
-        return self.F * min(1.0, t / 0.01), np.zeros_like(self.F)
-
-
 def _model(lrv, layout):
     model = build_vehicle_model(lrv, speed=10.0, options=EngineOptions(clearance_joints=False))
     h = add_clearance_user_functions(model, lrv, layout)
-    model.add_force_provider(_Push(model))
+    model.add_force_provider(AxleboxGuidePush(model, ramp=0.01, oscillation=0.0))
     return model, h
 
 

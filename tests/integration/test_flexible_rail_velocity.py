@@ -28,6 +28,7 @@ import pytest
 from vtihomolog.contact import wheel_rail
 from vtihomolog.contact.wheel_rail import _C
 from vtihomolog.simulate import run_case
+import vtihomolog.track.flexible.coupling as coupling
 from vtihomolog.track.flexible.coupling import ContactTime, CouplingOptions, RailVelocity
 from vtihomolog.track.track_loader import load_track
 
@@ -45,6 +46,9 @@ def _run(monkeypatch, mode):
         return out
 
     monkeypatch.setattr(wheel_rail.WheelRailContact, "compute", spy)
+    # the spy sees the evaluations of the Python chain; the single compiled call of the
+    # default path gives bitwise the same results (tests/integration/test_flexible_fused_step.py)
+    monkeypatch.setattr(coupling, "FUSED_IMPLICIT_STEP", False)
     tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
     res = run_case("lrv_magalhaes2016", tr, 40 / 3.6, "simple", None, start=1302.0, distance=4.0,
                    settle_time=0.5,

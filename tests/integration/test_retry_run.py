@@ -103,6 +103,7 @@ def test_the_runs_had_retries_and_their_metadata_counts_them(retried_runs):
         assert steps["attempts [-]"] == t.size
         assert steps["retried_steps [-]"] == int(rejected.sum())
         assert steps["accepted_steps [-]"] == int(accepted.sum())
+        assert res.solver["steps"] == int(accepted.sum())      # the engine's own count
         assert steps["halved_steps [-]"] == int(np.sum(accepted & (h < DT * (1 - 1e-6))))
         assert steps["smallest_step [s]"] == pytest.approx(h[accepted].min(), rel=1e-9)
         assert res.solver["retried_steps"] == steps["retried_steps [-]"]

@@ -195,7 +195,7 @@ class SimulationResult:
     sensors : dict[str, ndarray]
         Sensor name -> samples, shape (T, 3) (accelerations [m/s^2], angular velocities [rad/s]).
     steps : int
-        Time steps taken.
+        Time steps accepted (halved steps count one each; rejected attempts not at all).
     wall_time : float
         Wall-clock time of the solver call [s].
     newton_iterations : int
@@ -856,8 +856,14 @@ class EngineModel:
                     self._apply_providers(t)
             mbs.SetPreNewtonResidualUserFunction(pre_newton)
         nan_check = self.options.nan_check
+        self._accepted_steps = 0
+        t_begin = float(mbs.systemData.GetTime())
 
         def post(mbs_, t):
+            # called once per accepted step (not for the attempts Exudyn rejects and halves)
+            # and once at the initial state
+            if t > t_begin:
+                self._accepted_steps += 1
             if self._stop is not None:         # requested by a provider (request_stop)
                 return False
             if nan_check and not np.isfinite(sd.GetODE2Coordinates(copy=False)).all():
@@ -911,7 +917,7 @@ class EngineModel:
                 data[name] = np.zeros((0, 3))
         solver = mbs.sys.get("dynamicSolver")
         it = getattr(solver, "it", None)
-        steps = int(round(float(mbs.systemData.GetTime()) / dt))
+        steps = int(getattr(self, "_accepted_steps", 0))
         newton = int(getattr(it, "newtonStepsCount", 0)) if it is not None else 0
         jac = int(getattr(it, "newtonJacobiCount", 0)) if it is not None else 0
         return SimulationResult(t, data, steps, wall, newton, jac, float(mbs.systemData.GetTime()))

@@ -81,6 +81,11 @@ GRID_TOLERANCE = 1e-3
 #: standard deviation, maximum); one gave a maximum 43 % high (docs/track_structures.md).
 DEFAULT_RAIL_ITERATIONS = 2
 
+#: the implicit rail side in one compiled call (``_coupled_kernel``) where the contact and the
+#: track are compiled; False runs the same operations as Python calls (the reference path of
+#: tests/integration/test_flexible_fused_step.py)
+FUSED_IMPLICIT_STEP = True
+
 
 def grid_cell(t: float, dt: float) -> int:
     """Index n of the dt-grid cell ``[n dt, (n+1) dt)`` that contains engine time t.
@@ -716,16 +721,14 @@ class FlexibleTrackContact:
                 self._s_prev.copy(), self._x_next.copy(), self._calls, self._f_prev, self._last,
                 None if self._vel_filt is None else self._vel_filt.copy(),
                 self._acc_fy.copy(), self._acc_fz.copy(), self._acc_e.copy(), self._acc_n,
-                len(self._history.t), len(self._pad_series.t), len(self._probe_series.t),
-                self._kc.copy(), self._r_lin.copy())
+                len(self._history.t), len(self._pad_series.t), len(self._probe_series.t))
+        # _kc and _r_lin are not state: every implicit step sets them from its first evaluation
 
     def _restore(self, snap):
         tr = self.track
         st = tr.stepper
         (x, st.time, tr.origin, tr.n_shifts, last_loads, s_prev, x_next, self._calls, self._f_prev,
-         self._last, vel, afy, afz, ae, self._acc_n, nh, nps, npr, kc, r_lin) = snap
-        self._kc[:] = kc
-        self._r_lin[:] = r_lin
+         self._last, vel, afy, afz, ae, self._acc_n, nh, nps, npr) = snap
         st.x[:] = x
         if last_loads is not None:
             tr._last_loads = last_loads
@@ -756,13 +759,16 @@ class FlexibleTrackContact:
         c = self.contact
         self._x_next = x
         implicit = self.options.rail_side_used is RailSide.IMPLICIT
-        if implicit:
-            self._implicit_track_step(t, state, x)      # leaves the rail sample at x in _smp
+        if implicit and FUSED_IMPLICIT_STEP and self._fused_possible():
+            force, torque = self._fused_implicit_step(t, state, x)
         else:
-            fy_p, fz_p = self._extrapolated(fy, fz, first)
-            self.track.step(RailLoads(self._rail, x, e, fy_p, fz_p), float(x.max()))
-        c.rail_state = self._rail_state(sampled=True) if implicit else self._rail_state()
-        force, torque = c.compute(t, state)
+            if implicit:
+                self._implicit_track_step(t, state, x)      # leaves the rail sample at x in _smp
+            else:
+                fy_p, fz_p = self._extrapolated(fy, fz, first)
+                self.track.step(RailLoads(self._rail, x, e, fy_p, fz_p), float(x.max()))
+            c.rail_state = self._rail_state(sampled=True) if implicit else self._rail_state()
+            force, torque = c.compute(t, state)
         s_new, fy_new, fz_new, e_new = self._wheel_loads()
         self._f_prev = (fy, fz)
         self._s_prev = np.asarray(s, float).copy()
@@ -828,6 +834,80 @@ class FlexibleTrackContact:
                 c.compute(t, state)
                 self._update_rail_contact()
         tr.finish_step(self._rail, x, load, out=self._smp)
+
+    def _fused_possible(self) -> bool:
+        """The compiled single-call path applies: compiled contact (its work arrays) and track."""
+        ok = getattr(self, "_fused_ok", None)
+        if ok is None or ok[0] is not self.contact or ok[1] is not self.track:
+            c, st = self.contact, self.track.stepper
+            able = (getattr(c, "_fn", None) is not None and hasattr(c, "_static")
+                    and self._implicit_buffers().compiled and self.options.substeps == 1)
+            ok = (c, self.track, able)
+            self._fused_ok = ok
+        return ok[2]
+
+    def _fused_implicit_step(self, t, state, x):
+        """:meth:`_implicit_track_step` and the final contact evaluation in one compiled call
+        (:func:`vtihomolog.track.flexible._coupled_kernel.implicit_rail_side`; bitwise the same
+        results). Returns the contact's force and torque on the bodies (B, 3) [N], [N m]."""
+        from vtihomolog.contact.wheel_rail import _C
+        from vtihomolog.track.flexible import _coupled_kernel as ck
+        c = self.contact
+        tr = self.track
+        st = tr.stepper
+        b = self._implicit_buffers()
+        tr.begin_step(float(x.max()))
+        np.subtract(x, tr.origin, out=b.xl)
+        if st._flex is None:
+            st._rail_inverse(tr.mapper)
+        f = getattr(b, "fused", None)
+        B = state.position.shape[0]
+        if f is None or f.force.shape[0] != B:
+            from types import SimpleNamespace
+            n = 2 * self.n_wheelsets
+            f = SimpleNamespace(
+                force=np.zeros((B, 3)), torque=np.zeros((B, 3)), w_dot=np.zeros(n),
+                status=np.zeros(4, np.int64),
+                cols=np.array([_C["in_contact"], _C["penetration"], _C["contact_angle"],
+                               _C["rail_lateral"], _C["N_hertz"], _C["N"]], np.int64))
+            b.fused = f
+        m = tr.mapper
+        nn = st.n
+        n_next = int(c.settings.newton_iterations)
+        n_first = n_next + (4 if c._first else 0)
+        c._t = t
+        c._first = False
+        vdamp = float(self._velocity_gain) * float(c.settings.normal_damping)
+        ck.implicit_rail_side(
+            c._static, c.bodies, state.position, state.rotation, state.velocity,
+            state.angular_velocity, c._rail_packed, c._s, c._hint, n_first, n_next,
+            c._ws, c._pt, c._pvec, c._F, c._T, f.force, f.torque, c._alarm, f.cols,
+            m.kidx_w, m.kidx_v, m.kidx_phi, m.kcoef, m.kgeo, st.x[:nn], st.x[nn:2 * nn],
+            self._rail, b.xl, st._uf, st._flex, st._f, st._kargs[13], st.x, *st._green,
+            self._smp, self._kc.reshape(self.n_wheelsets, 2, 3, 3), self._kc, self._r_lin,
+            b.res, b.gen, b.r, b.load, b.w_n, b.w_dot_n, f.w_dot, float(self.h), float(b.h),
+            bool(tr.model.lateral), int(self.options.rail_iterations_used),
+            bool(self._vertical_velocity), float(self._velocity_gain), float(self._velocity_carry),
+            vdamp, f.status)
+        code = f.status
+        if code[ck.ST_SAMPLE] or code[ck.ST_LOCAL] or code[ck.ST_UPDATE]:
+            bad = code[ck.ST_SAMPLE] or code[ck.ST_LOCAL] or code[ck.ST_UPDATE]
+            if bad == st._k.NOT_FINITE:
+                st._diverged()
+            m.raise_status(int(bad), self._rail, b.xl)
+        if code[ck.ST_CONTACT] == 1:
+            raise DefinitionError(f"a wheelset left the track [0, {c.table.length:g}] m (s = {c._s})")
+        if code[ck.ST_CONTACT] == 2:
+            raise DefinitionError(f"a wheelset left the irregularity range (s = {c._s})")
+        c._finite = code[ck.ST_CONTACT] != 3
+        if code[ck.ST_CONTACT] == 0:
+            st.time += st.dt
+            # for the next shift's consistent acceleration (as MovingWindowTrack.finish_step)
+            tr._last_loads = (self._rail.copy(), np.array(x, float), b.load.copy())
+            g = self._glue_buffers()
+            np.copyto(g.wvp, self._smp[:3])
+            self._rs_cache = g.cache
+        return f.force, f.torque
 
     def _implicit_buffers(self):
         b = getattr(self, "_impl", None)

@@ -1,0 +1,104 @@
+"""Where the time of a run step goes: the per-step cost of each part of a whole run.
+
+Usage::
+
+    python benchmarks/bench_step_budget.py [--variant detailed] [--structure crts_ii]
+                                           [--start 1500] [--distance 10] [--dt 1e-4]
+
+Runs ``lrv_magalhaes2016`` through the stretch (default: 10 m from s = 1500 m of ``mountain_3km``
+at 50 km/h, the entry of the R 150 m curve with flange contact; ``--structure rigid`` for rigid
+track) with timers wrapped around the parts of a step, and prints their wall time per accepted
+step [us] and as real-time factor (part wall time / simulated time):
+
+* ``wheel-rail contact``: every contact evaluation (compiled search, Hertz, creep; the implicit
+  rail side evaluates it three times per step);
+* ``track: unloaded step`` / ``track: local solves`` / ``track: loaded update``: the flexible
+  track's kernels (:meth:`NewmarkStepper.begin_step`, ``local_response_into``,
+  ``finish_step``);
+* ``coupling + recorder (Python)``: the rest of the engine's pre-step callback (force providers:
+  flexible coupling bookkeeping, contact stiffness, rail state packing, recorder, step clock);
+* ``clearance joints``: the clearance forces before every Newton residual and their Jacobian
+  (detailed variant);
+* ``Newton start``: the previous-step start value of every step;
+* ``Exudyn (rest)``: the solver call minus all the above (Exudyn's own C++ time: residuals of the
+  bodies, joints and force elements, Jacobians, linear solves).
+
+The timers cost ~0.3 us per wrapped call. Run on an otherwise idle machine for absolute numbers.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--variant", default="detailed", choices=["simple", "detailed"])
+    ap.add_argument("--structure", default="crts_ii", help="track structure, or 'rigid'")
+    ap.add_argument("--track", default="mountain_3km")
+    ap.add_argument("--start", type=float, default=1500.0)
+    ap.add_argument("--distance", type=float, default=10.0)
+    ap.add_argument("--dt", type=float, default=1e-4)
+    ap.add_argument("--speed", type=float, default=50.0, help="km/h")
+    a = ap.parse_args(argv)
+
+    from vtihomolog.contact import wheel_rail
+    from vtihomolog.engine import connector_uf, model
+    from vtihomolog.simulate import run_case
+    from vtihomolog.track.flexible import stepper
+    from vtihomolog.track.track_loader import load_track
+
+    spent: dict[str, float] = {}
+
+    def timed(owner, name, label):
+        fn = getattr(owner, name)
+
+        def wrapper(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                spent[label] = spent.get(label, 0.0) + time.perf_counter() - t0
+        setattr(owner, name, wrapper)
+        return fn
+
+    parts = [(wheel_rail.WheelRailContact, "compute", "wheel-rail contact"),
+             (stepper.NewmarkStepper, "begin_step", "track: unloaded step"),
+             (stepper.NewmarkStepper, "local_response_into", "track: local solves"),
+             (stepper.NewmarkStepper, "finish_step", "track: loaded update"),
+             (model.EngineModel, "_apply_providers", "providers (all)"),
+             (connector_uf._ResidualForces, "__call__", "clearance joints"),
+             (connector_uf._Group, "jacobian", "clearance joints"),
+             (connector_uf._Group, "force", "clearance joints"),
+             (model._PreviousStart, "__call__", "Newton start")]
+    originals = [(o, n, timed(o, n, lab)) for o, n, lab in parts]
+    try:
+        tr = load_track(a.track)
+        tr = dataclasses.replace(tr, structure=None if a.structure == "rigid" else a.structure)
+        res = run_case("lrv_magalhaes2016", tr, a.speed / 3.6, a.variant, None, dt=a.dt,
+                       start=a.start, distance=a.distance, settle_time=0.5)
+    finally:
+        for o, n, fn in originals:
+            setattr(o, n, fn)
+    steps = max(int(res.solver["steps"]), 1)
+    sim = res.simulated_time
+    inner = sum(spent.get(k, 0.0) for k in ("wheel-rail contact", "track: unloaded step",
+                                            "track: local solves", "track: loaded update"))
+    rows = [(k, spent.get(k, 0.0)) for k in ("wheel-rail contact", "track: unloaded step",
+                                             "track: local solves", "track: loaded update")]
+    rows.append(("coupling + recorder (Python)", spent.get("providers (all)", 0.0) - inner))
+    rows += [(k, spent.get(k, 0.0)) for k in ("clearance joints", "Newton start")]
+    rest = res.wall_time - spent.get("providers (all)", 0.0) - spent.get("clearance joints", 0.0) \
+        - spent.get("Newton start", 0.0)
+    rows.append(("Exudyn (rest)", rest))
+    print(f"{a.variant} LRV, {a.structure}, dt {a.dt:g} s, {steps} steps, simulated {sim:.3g} s, "
+          f"solver wall {res.wall_time:.3g} s, real-time factor {res.wall_time / sim:.3g}")
+    print(f"{'part':32s} {'us/step':>9s} {'RTF':>7s}")
+    for k, v in rows:
+        print(f"{k:32s} {1e6 * v / steps:9.1f} {v / sim:7.3f}")
+    return rows
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,58 @@
+"""The implicit rail side in one compiled call gives bitwise the results of the Python chain.
+
+``coupling.FUSED_IMPLICIT_STEP`` (default True) runs the three contact evaluations, the contact
+stiffness, the local track solves and the loaded update of a coupled step in one numba call
+(:func:`vtihomolog.track.flexible._coupled_kernel.implicit_rail_side`); False runs the same
+kernels as separate Python calls (``FlexibleTrackContact._implicit_track_step``, the path all
+validation of the implicit rail side was done with). Reference: that path; tolerance: none
+(identical signals, pad-force tables and step counts). Case: the entry of the R 150 m curve of
+mountain_3km on CRTS II at 50 km/h (flange contact on the leading outer wheels, the contact
+point jumping between gauge corner and flange root), simple and detailed LRV (seed 003; the
+detailed one has retried engine steps, so the rollback of the track is exercised too).
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import vtihomolog.track.flexible.coupling as coupling
+from vtihomolog.simulate import run_case
+from vtihomolog.track.track_loader import load_track
+
+
+def _run(variant, fused, monkeypatch):
+    monkeypatch.setattr(coupling, "FUSED_IMPLICIT_STEP", fused)
+    calls = []
+    original = coupling.FlexibleTrackContact._fused_implicit_step
+
+    def counting(self, *args):
+        calls.append(1)
+        return original(self, *args)
+
+    monkeypatch.setattr(coupling.FlexibleTrackContact, "_fused_implicit_step", counting)
+    tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
+    res = run_case("lrv_magalhaes2016", tr, 50 / 3.6, variant, None, start=1500.0, distance=2.5,
+                   settle_time=0.2)
+    return res, len(calls)
+
+
+@pytest.mark.parametrize("variant", ["simple", "detailed"])
+def test_fused_step_equals_the_python_chain(variant, monkeypatch):
+    fused, n_fused = _run(variant, True, monkeypatch)
+    chain, n_chain = _run(variant, False, monkeypatch)
+    assert fused.success and chain.success
+    assert n_fused > 2000 and n_chain == 0          # each path ran the one it names
+    a, b = fused.to_pandas(), chain.to_pandas()
+    assert a.shape == b.shape and a.shape[0] > 30
+    assert np.array_equal(a.to_numpy(), b.to_numpy(), equal_nan=True)
+    for key in ("steps", "newton_iterations", "retried_steps", "accepted_steps"):
+        assert fused.solver.get(key) == chain.solver.get(key), key
+    ta = fused.metadata["flexible_track_passage"]
+    tb = chain.metadata["flexible_track_passage"]
+    assert ta == tb
+    # the flange stretch: flange contact happened (what makes the comparison worth something)
+    assert a["w1r.Y [N]"].max() > 8e3
+    if variant == "detailed":                       # retried steps: the track rolled back
+        assert fused.metadata["flexible_track"]["retried_steps"] > 0
