@@ -15,7 +15,10 @@ after the 20 Hz filter). The signals compared are low-pass filtered at 20 Hz (th
 assesses forces in; the 200 Hz samples carry the contact-point jumps between gauge corner and
 flange root, which converge slowly). Filtered, 1e-4 vs 2.5e-5 s: means +0.1 %, maxima -1.9 /
 -2.8 %, standard deviations -7 / -9 % (5e-5 s: -5 / -8 %, the least converged quantity).
-Tolerances: mean 1 %, maximum 4 %; standard deviation 20 % over the 10 m of the long test only
+Since session 4 (foot point with the 3-D tangent, contact damping without the spin, rail
+velocity in it; docs/validation.md §6) the stretch converges much better: 200 Hz window means,
+1e-4 vs 2.5e-5 s, Y mean equal, standard deviation -1 %, maximum -0.1 / -0.2 %
+(docs/track_structures.md). Tolerances (kept): mean 1 %, maximum 4 %; standard deviation 20 % over the 10 m of the long test only
 (the default test's 4 m leave 0.19 s of filtered signal, too short for a spread: the detailed
 LRV's clearance joints make the trajectory sensitive to any change of the Newton path,
 docs/performance.md, so single samples and short-window spreads differ between runs that agree

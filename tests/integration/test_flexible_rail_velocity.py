@@ -1,19 +1,22 @@
-"""The contact's normal damping on the flexible track sees the rail's vertical velocity.
+"""The contact's normal damping on the flexible track sees the rail's vertical velocity, and no
+loaded wheel loses its force for single steps.
 
 The normal force of a point is ``N = N_H - c_n w_n`` (Hertz plus a numerical damping, ``w_n``
-the normal slip velocity of wheel against rail). Given no rail velocity (``RailVelocity.NONE``,
-the implicit rail side's only form up to session 4), the damper acts on the wheel's velocity
-against the undeflected rail, i.e. against the ground: a wheel riding on a rail vibrating under
-it lost its whole force for single steps (N clipped at 0 with the penetration positive). Case:
-the simple LRV (seed 003) at 40 km/h on the CRTS II slab of mountain_3km from s = 1302 m, where
-the seed-003 section study found "contact loss" on the tangent with window-mean wheel loads
->= 19 kN (reports/magalhaes2016/README.md): 19 of 8600 steps (4 m) had a wheel without contact
-force in the evaluation the vehicle gets, none with the rail's vertical velocity
-(``RailVelocity.VERTICAL``, the default). Reference: physical, a wheel loaded with 20-24 kN
-(static 22 kN, standard deviation < 1.5 kN here) does not leave the rail.
-
-The scheme itself (the rail's Newmark velocity linearised in the implicit iterations) is
-checked against the monolithic solution in tests/unit/test_flexible_implicit.py and the
+the approach rate of wheel and rail). With ``RailVelocity.VERTICAL`` (the default of the implicit
+rail side) the contact gets the rail's vertical velocity at the wheel; with ``NONE`` the damper
+acts against the undeflected rail. Case: the simple LRV (seed 003) at 40 km/h on the CRTS II
+slab of mountain_3km from s = 1302 m (a 2.4 % gradient), where the seed-003 section study found
+"contact loss" on the tangent with window-mean wheel loads >= 19 kN. Measured before the
+session-4 contact fixes: 19 of 8600 steps had a wheel without force with NONE, 0 with VERTICAL;
+after them (foot point with the 3-D tangent, damping without the spin:
+tests/validation/test_contact_on_gradient.py, test_normal_damping_spin.py), 0 with both: the
+lift-offs came from the spin term, the rail velocity only hid them. Checked here: no step with a
+force-less wheel in either mode (reference: physical, a wheel loaded with 20-24 kN, standard
+deviation < 1.1 kN, does not leave the rail), the rail velocity reaches the contact only with
+VERTICAL, and its effect on the wheel loads is small here (rail velocity ~1.4 mm/s rms: means
+and standard deviations within 1 %). The scheme itself (the rail's Newmark velocity linearised
+in the implicit iterations) is checked against the monolithic solution in
+tests/unit/test_flexible_implicit.py (9.7 / 3.5 % error without it, 0.7 / 0.9 % with it) and the
 damping column of the contact stiffness against finite differences in
 tests/unit/test_rail_contact_stiffness.py.
 """
@@ -58,19 +61,34 @@ def _run(monkeypatch, mode):
     return res, steps
 
 
+@pytest.fixture(scope="module")
+def runs():
+    mp = pytest.MonkeyPatch()
+    try:
+        return {mode: _run(mp, mode) for mode in (RailVelocity.VERTICAL, RailVelocity.NONE)}
+    finally:
+        mp.undo()
+
+
 @pytest.mark.parametrize("mode", [RailVelocity.VERTICAL, RailVelocity.NONE])
-def test_no_loaded_wheel_loses_its_force_with_the_rail_velocity(monkeypatch, mode):
-    res, steps = _run(monkeypatch, mode)
+def test_no_loaded_wheel_loses_its_force(runs, mode):
+    res, steps = runs[mode]
     assert res.success
     assert len(steps) > 8000
     lost = sum(int((final[1] == 0).any()) for *_, final in steps)
     q = res.to_pandas()[[f"w{i}{s}.Q [N]" for i in range(1, 5) for s in "lr"]]
     assert (q.min() > 15e3).all()                     # every wheel loaded throughout
+    assert lost == 0
     w_dot = np.array([final[0] for *_, final in steps])
     if mode is RailVelocity.VERTICAL:
-        assert lost == 0
         assert np.sqrt(np.mean(w_dot ** 2)) > 1e-4    # the rail's velocity reached the contact
     else:
-        assert lost > 5                               # the defect the default removes
         assert not w_dot.any()
     assert res.metadata["flexible_track"]["rail_velocity"] == mode.value
+
+
+def test_rail_velocity_changes_the_wheel_loads_little_here(runs):
+    qa = runs[RailVelocity.VERTICAL][0].to_pandas()[[f"w{i}{s}.Q [N]" for i in range(1, 5) for s in "lr"]]
+    qb = runs[RailVelocity.NONE][0].to_pandas()[qa.columns]
+    np.testing.assert_allclose(qa.mean(), qb.mean(), rtol=0.01)
+    np.testing.assert_allclose(qa.std(), qb.std(), rtol=0.01)

@@ -308,6 +308,7 @@ def contact_step(
     Om = np.empty(3)
     Rw = np.empty((3, 3))
     rvec = np.empty(3)
+    om_ns = np.empty(3)
     wv = np.empty(3)
     tmp = np.empty(3)
     fw = np.empty(3)
@@ -333,18 +334,22 @@ def contact_step(
                 for c in range(3):
                     acc += Rg[a, c] * R_e[i, c, b]
                 Rw[a, b] = acc
-        # --- projection on the alignment (Newton on (P - c(s)) . t(s) = 0 in plan)
+        # --- projection on the alignment: Newton on (P - c(s)) . t(s) = 0 with the track's
+        # 3-D tangent t (gradient included: the wheelset centre lies in the cross-section
+        # plane of its foot point, the plane the contact search works in)
         si = s[i]
         for it in range(n_newton):
             if not (si >= 0.0 and si <= L):
                 status = 1
                 break
             hint[i] = track_eval(nodes, coef, inv_h, si, hint[i], tr)
-            dx, dy = P[0] - tr[0], P[1] - tr[1]
+            dx, dy, dz = P[0] - tr[0], P[1] - tr[1], P[2] - tr[2]
             ch, sh = math.cos(tr[3]), math.sin(tr[3])
-            f = dx * ch + dy * sh
+            cth = 1.0 / math.sqrt(1.0 + tr[6] * tr[6])
+            sth = tr[6] * cth
+            f = cth * (dx * ch + dy * sh) + sth * dz
             d = -dx * sh + dy * ch
-            si = si + f / (1.0 - tr[4] * d)
+            si = si + f * cth / (1.0 - tr[4] * d * cth * cth)
         if status != 0 or not (si >= 0.0 and si <= L):
             return 1
         s[i] = si
@@ -432,7 +437,15 @@ def contact_step(
                     wv[a] = V[a] + tmp[a] - (Rt[a, 1] * vr1 + Rt[a, 2] * vr2)
                 w1 = wv[0] * t1[0] + wv[1] * t1[1] + wv[2] * t1[2]
                 w2 = wv[0] * t2[0] + wv[1] * t2[1] + wv[2] * t2[2]
-                wn = wv[0] * nn[0] + wv[1] * nn[1] + wv[2] * nn[2]
+                # normal approach rate without the spin about the axle
+                # (creepage.normal_approach_velocity: not a change of the penetration)
+                osp = Om[0] * Rw[0, 1] + Om[1] * Rw[1, 1] + Om[2] * Rw[2, 1]
+                for a in range(3):
+                    om_ns[a] = Om[a] - osp * Rw[a, 1]
+                _cross(om_ns, rvec, tmp)
+                wn = 0.0
+                for a in range(3):
+                    wn += (V[a] + tmp[a] - (Rt[a, 1] * vr1 + Rt[a, 2] * vr2)) * nn[a]
                 orl = r_vroll[i, side]
                 omn = 0.0
                 for a in range(3):

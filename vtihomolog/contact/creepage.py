@@ -153,6 +153,53 @@ def creepages(contact_point, wheel_velocity, wheel_angular_velocity, frame, refe
                      spin=om_n / speed, slip_velocity=w_loc)
 
 
+def normal_approach_velocity(contact_point, wheel_velocity, wheel_angular_velocity, axle, normal,
+                             rail_velocity=0.0):
+    """Rate of approach of wheel and rail along the contact normal, without the wheel's spin.
+
+    Parameters
+    ----------
+    contact_point : array_like, shape (..., 3)
+        Contact point relative to the wheelset centre of mass, global axes [m].
+    wheel_velocity : array_like, shape (..., 3)
+        Velocity of the wheelset centre of mass, global axes [m/s].
+    wheel_angular_velocity : array_like, shape (..., 3)
+        Angular velocity of the wheelset, global axes [rad/s].
+    axle : array_like, shape (..., 3)
+        Unit vector of the wheelset axle (its axis of revolution), global axes [-].
+    normal : array_like, shape (..., 3)
+        Contact normal, global axes [-] (the ``n`` column of :func:`contact_frame`).
+    rail_velocity : array_like, shape (..., 3), optional
+        Velocity of the rail material point at the contact [m/s].
+
+    Returns
+    -------
+    ndarray, shape (...)
+        ``w_n = (v + (omega - (omega . e) e) x r - v_rail) . n`` [m/s]; negative while the
+        wheel approaches the rail (the sign of the normal slip velocity of :func:`creepages`).
+
+    Notes
+    -----
+    The penetration of a body of revolution does not depend on its angle of rotation about its
+    own axis, so the spin ``(omega . e) e`` does not change it: its material velocity at the
+    surface, ``omega_spin x r``, is tangent to the surface of revolution (the circles about the
+    axis lie on it) and has no component along the exact surface normal. The contact frame of
+    :func:`contact_frame` takes its normal in the track cross-section, while under yaw the
+    contact point leads the axle by ``x`` (a few mm on the gauge corner), so the spin would give
+    a spurious normal velocity ``~ Omega x cos(delta)`` along it (4.3 mm, 30 rad/s: 0.12 m/s, a
+    12 kN normal damping force at 1e5 N s/m, which cancelled the Hertz force of the leading
+    outer wheel of the seed-003 LRV in the R 150 m curve for single steps; docs/validation.md).
+    The normal contact damping uses this rate (the creepages keep the whole angular velocity,
+    Eq. (1.5) of [1]).
+    """
+    r = np.asarray(contact_point, dtype=float)
+    om = np.asarray(wheel_angular_velocity, dtype=float)
+    e = np.asarray(axle, dtype=float)
+    om_ns = om - np.einsum("...j,...j->...", om, e)[..., None] * e
+    w = np.asarray(wheel_velocity, dtype=float) + np.cross(om_ns, r) - np.asarray(rail_velocity, dtype=float)
+    return np.einsum("...j,...j->...", w, np.asarray(normal, dtype=float))
+
+
 def creepages_linearised(speed, lateral_velocity, yaw, yaw_rate, spin_velocity, rolling_radius,
                          lateral_position, contact_angle, side, vertical_velocity=0.0,
                          roll_rate=0.0):

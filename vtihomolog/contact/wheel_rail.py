@@ -4,8 +4,11 @@
 protocol. Per call of :meth:`WheelRailContact.compute`, for all wheels of all wheelsets at once:
 
 1. **Track coordinate.** The wheelset centre is projected on the alignment by Newton's method
-   from the previous value, ``s <- s + (P - c(s)).t(s) / (1 - kappa d)`` (plan), with ``c``,
-   ``t`` the centre line and its tangent, ``kappa`` the curvature and ``d`` the lateral offset;
+   from the previous value, ``s <- s + f cos(theta) / (1 - kappa d cos^2(theta))`` with
+   ``f = (P - c(s)).t(s)``, ``c``, ``t`` the centre line and its 3-D tangent (gradient angle
+   ``theta``; until session 4 the projection was in plan, which on a gradient g left the wheelset
+   centre h g ahead of its cross-section, 9 mm at 2.4 %, and so moved every contact point by that
+   much against the wheel), ``kappa`` the curvature and ``d`` the lateral offset;
    the track frame there (position, heading, cant, gradient) comes from a cubic-Hermite table
    (:class:`TrackTable`, built from the exact :func:`~vtihomolog.track.alignment.track_frame`).
 2. **Rails.** Each rail profile (inclined as laid) is placed in the track frame at
@@ -91,7 +94,7 @@ import numpy as np
 from vtihomolog.contact import geometry as _geo
 from vtihomolog.contact.creep import (CreepLaw, PolachCondition, PolachParameters,
                                       contact_forces_global, creep_forces, polach_parameters)
-from vtihomolog.contact.creepage import contact_frame, creepages
+from vtihomolog.contact.creepage import contact_frame, creepages, normal_approach_velocity
 from vtihomolog.contact.hertz import (combined_modulus, hertz_patch, hertz_shape,
                                       normal_force_from_penetration)
 from vtihomolog.contact.kalker import kalker_table
@@ -877,12 +880,15 @@ class WheelRailContact:
         Om = W_e @ Rg.T
         s = self._s.copy()
         for _ in range(n_it):
+            # foot point with the 3-D tangent (gradient included), as the compiled kernel
             v = self.table(s)
-            d = P[:, :2] - v[:, :2]
+            d = P - v[:, :3]
             ch, sh = np.cos(v[:, 3]), np.sin(v[:, 3])
-            f = d[:, 0] * ch + d[:, 1] * sh
+            cth = 1.0 / np.sqrt(1.0 + v[:, 6] * v[:, 6])
+            sth = v[:, 6] * cth
+            f = cth * (d[:, 0] * ch + d[:, 1] * sh) + sth * d[:, 2]
             lat = -d[:, 0] * sh + d[:, 1] * ch
-            s = s + f / (1.0 - v[:, 4] * lat)
+            s = s + f * cth / (1.0 - v[:, 4] * lat * cth * cth)
         v = self.table(s)
         self._s[:] = s
         Rt = self.table.rotation(v)
@@ -928,7 +934,9 @@ class WheelRailContact:
         n_h = normal_force_from_penetration(np.where(active, pen, 0.0), kx, ky,
                                             cfg.youngs_modulus, cfg.poisson_ratio,
                                             shape=shape).normal_force
-        w_n = cr.slip_velocity[..., 2]
+        # normal damping on the approach rate: without the spin (creepage.normal_approach_velocity)
+        w_n = normal_approach_velocity(r, V[:, None, None, :], Om[:, None, None, :],
+                                       Rw[:, :, 1][:, None, None, :], frame[..., :, 2], v_rail)
         nf = np.where(active, np.maximum(n_h - cfg.normal_damping * w_n, 0.0), 0.0)
         patch = hertz_patch(nf, kx, ky, cfg.youngs_modulus, cfg.poisson_ratio, shape=shape)
         a = np.where(nf > 0, patch.a, 0.0)

@@ -168,9 +168,8 @@ class RailVelocity(enum.Enum):
     ``N = N_H - c_n w_n`` and creepages use the rail's velocity at the contact).
 
     NONE: none; the normal damping then acts on the wheel's velocity against the undeflected
-    rail, i.e. against the ground (on a rail vibrating under the wheel it cancelled the Hertz
-    force of a loaded wheel for single steps: 0.9 % of the steps of the simple LRV at 40 km/h on
-    CRTS II, docs/track_structures.md).
+    rail, i.e. against the ground (docs/track_structures.md, "Rail velocity in the contact
+    damping").
     VERTICAL: the rail's vertical velocity at the wheel, at ``t_{n+1}`` under the track's
     Newmark rule (``w_dot = gamma / (beta dt) (w - w_n) + (1 - gamma / beta) w_dot_n``) within
     the implicit iterations, linearised in the contact stiffness
