@@ -10,11 +10,14 @@ at 50 km/h, the entry of the R 150 m curve with flange contact; ``--structure ri
 track) with timers wrapped around the parts of a step, and prints their wall time per accepted
 step [us] and as real-time factor (part wall time / simulated time):
 
-* ``wheel-rail contact``: every contact evaluation (compiled search, Hertz, creep; the implicit
-  rail side evaluates it three times per step);
-* ``track: unloaded step`` / ``track: local solves`` / ``track: loaded update``: the flexible
-  track's kernels (:meth:`NewmarkStepper.begin_step`, ``local_response_into``,
-  ``finish_step``);
+* ``wheel-rail contact``: the contact evaluations made as Python calls (rigid track: one per
+  step; flexible track: only with ``coupling.FUSED_IMPLICIT_STEP`` False or off-grid calls);
+* ``track: unloaded step``: the flexible track's unloaded Newmark step (window shift and
+  :meth:`NewmarkStepper.begin_step`);
+* ``implicit rail side (compiled)``: the one compiled call of the rest of a coupled step (three
+  contact evaluations, contact stiffness, local solves, loaded update;
+  ``_coupled_kernel.implicit_rail_side``); ``track: local solves`` / ``track: loaded update``
+  are those calls on the Python path;
 * ``coupling + recorder (Python)``: the rest of the engine's pre-step callback (force providers:
   flexible coupling bookkeeping, contact stiffness, rail state packing, recorder, step clock);
 * ``clearance joints``: the clearance forces before every Newton residual and their Jacobian
@@ -46,7 +49,7 @@ def main(argv=None):
     from vtihomolog.contact import wheel_rail
     from vtihomolog.engine import connector_uf, model
     from vtihomolog.simulate import run_case
-    from vtihomolog.track.flexible import stepper
+    from vtihomolog.track.flexible import _coupled_kernel, stepper
     from vtihomolog.track.track_loader import load_track
 
     spent: dict[str, float] = {}
@@ -65,6 +68,7 @@ def main(argv=None):
 
     parts = [(wheel_rail.WheelRailContact, "compute", "wheel-rail contact"),
              (stepper.NewmarkStepper, "begin_step", "track: unloaded step"),
+             (_coupled_kernel, "implicit_rail_side", "implicit rail side (compiled)"),
              (stepper.NewmarkStepper, "local_response_into", "track: local solves"),
              (stepper.NewmarkStepper, "finish_step", "track: loaded update"),
              (model.EngineModel, "_apply_providers", "providers (all)"),
@@ -83,10 +87,10 @@ def main(argv=None):
             setattr(o, n, fn)
     steps = max(int(res.solver["steps"]), 1)
     sim = res.simulated_time
-    inner = sum(spent.get(k, 0.0) for k in ("wheel-rail contact", "track: unloaded step",
-                                            "track: local solves", "track: loaded update"))
-    rows = [(k, spent.get(k, 0.0)) for k in ("wheel-rail contact", "track: unloaded step",
-                                             "track: local solves", "track: loaded update")]
+    kernels = ("wheel-rail contact", "track: unloaded step", "implicit rail side (compiled)",
+               "track: local solves", "track: loaded update")
+    inner = sum(spent.get(k, 0.0) for k in kernels)
+    rows = [(k, spent.get(k, 0.0)) for k in kernels]
     rows.append(("coupling + recorder (Python)", spent.get("providers (all)", 0.0) - inner))
     rows += [(k, spent.get(k, 0.0)) for k in ("clearance joints", "Newton start")]
     rest = res.wall_time - spent.get("providers (all)", 0.0) - spent.get("clearance joints", 0.0) \
