@@ -234,6 +234,24 @@ def test_id_is_sensitive_to_every_input(tmp_path, monkeypatch):
     assert _case().id == base.id  # and deterministic
     monkeypatch.setattr(vtihomolog, "__version__", "99.0.0")
     assert _case().id != base.id
+    monkeypatch.undo()
+    # the package's sources: other code, another run (session 4: the physics changed, the
+    # version did not)
+    import vtihomolog.definitions.campaign as dc
+    assert dc.code_fingerprint() == dc.code_fingerprint()
+    assert _case().id == base.id
+    monkeypatch.setattr(dc, "_CODE_FINGERPRINT", "0" * 64)
+    assert _case().id != base.id
+
+
+def test_code_fingerprint_is_the_digest_of_the_package_sources():
+    import vtihomolog.definitions.campaign as dc
+    root = Path(vtihomolog.__file__).resolve().parent
+    digest = hashlib.sha256()
+    for f in sorted(root.rglob("*.py")):
+        digest.update(f.relative_to(root).as_posix().encode("utf-8"))
+        digest.update(f.read_bytes())
+    assert dc.code_fingerprint() == digest.hexdigest()
 
 
 def test_id_ignores_the_folder_of_the_files(tmp_path):

@@ -121,6 +121,27 @@ def inputs_id(inputs: Mapping) -> str:
     return hashlib.sha256(canonical_json(inputs).encode("ascii")).hexdigest()[:CASE_ID_LENGTH]
 
 
+_CODE_FINGERPRINT: str | None = None
+
+
+def code_fingerprint() -> str:
+    """SHA-256 of the package's Python sources (relative path and bytes of every ``.py`` file
+    of :mod:`vtihomolog`, sorted), computed once per process.
+
+    Part of a run's inputs, so that a run made by other code is not taken for a finished run of
+    this one (the package version alone did not change with the physics fixes of session 4).
+    """
+    global _CODE_FINGERPRINT
+    if _CODE_FINGERPRINT is None:
+        root = Path(__file__).resolve().parents[1]
+        digest = hashlib.sha256()
+        for f in sorted(root.rglob("*.py")):
+            digest.update(f.relative_to(root).as_posix().encode("utf-8"))
+            digest.update(f.read_bytes())
+        _CODE_FINGERPRINT = digest.hexdigest()
+    return _CODE_FINGERPRINT
+
+
 def _file_sha256(path: Path) -> str:
     digest = hashlib.sha256()
     with open(path, "rb") as fh:
@@ -350,7 +371,8 @@ class RunCase:
     def inputs(self) -> dict:
         """The complete inputs of the run, as hashed into :attr:`id`.
 
-        Contains the id format, the vtihomolog version, name and SHA-256 of every file,
+        Contains the id format, the vtihomolog version and source fingerprint
+        (:func:`code_fingerprint`), name and SHA-256 of every file,
         the variant, structure, speed (or cruise settings), seed, standard and settings;
         not the absolute paths nor the output folder, which do not affect results.
         """
@@ -365,6 +387,7 @@ class RunCase:
         return {
             "format": CASE_ID_FORMAT,
             "vtihomolog": vtihomolog.__version__,
+            "code": code_fingerprint(),
             "files": sorted(({"role": f.role, "name": f.name, "sha256": f.sha256}
                              for f in self.files), key=lambda d: (d["role"], d["name"])),
             "vehicle": self.vehicle,
