@@ -55,6 +55,19 @@ def _contact(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_it, o_ws, o
 
 
 @njit(cache=True, error_model="numpy")
+def _evaluate(smp, h_pack, vertical, w_dot, cs, idx, pos, rot, vel, angvel, rail_packed, s, hint,
+              n_it, o_ws, o_pt, o_pvec, F_ws, T_ws, force, torque, alarm, status):
+    """Rail state from the sample, then one contact evaluation; False (status set) if it failed."""
+    _pack_rail_state(smp, h_pack, rail_packed, vertical, w_dot)
+    st = _contact(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_it, o_ws, o_pt, o_pvec,
+                  F_ws, T_ws, force, torque, alarm)
+    if st != 0:
+        status[ST_CONTACT] = st
+        return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
 def _stiffness(o_pvec, o_pt, cols, h_load, vdamp, lateral, kc4, kc, smp, r_lin):
     """Contact stiffness (2W, 3, 3) and the rail motion it belongs to (as
     ``FlexibleTrackContact._update_rail_contact``)."""
@@ -105,11 +118,8 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
         w_n[p] = smp[0, p]
         w_dot_n[p] = smp[5, p]
         w_dot[p] = carry * smp[5, p]
-    _pack_rail_state(smp, h_pack, rail_packed, vertical, w_dot)
-    st = _contact(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_first, o_ws, o_pt,
-                  o_pvec, F_ws, T_ws, force, torque, alarm)
-    if st != 0:
-        status[ST_CONTACT] = st
+    if not _evaluate(smp, h_pack, vertical, w_dot, cs, idx, pos, rot, vel, angvel, rail_packed, s,
+                     hint, n_first, o_ws, o_pt, o_pvec, F_ws, T_ws, force, torque, alarm, status):
         return
     _stiffness(o_pvec, o_pt, cols, h_load, vdamp, lateral, kc4, kc, smp, r_lin)
     resv = res.reshape(3, n)
@@ -135,11 +145,9 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
                 vz *= gain
                 vz += carry * w_dot_n[p]
                 w_dot[p] = vz
-            _pack_rail_state(smp, h_pack, rail_packed, vertical, w_dot)
-            st = _contact(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_next, o_ws,
-                          o_pt, o_pvec, F_ws, T_ws, force, torque, alarm)
-            if st != 0:
-                status[ST_CONTACT] = st
+            if not _evaluate(smp, h_pack, vertical, w_dot, cs, idx, pos, rot, vel, angvel,
+                             rail_packed, s, hint, n_next, o_ws, o_pt, o_pvec, F_ws, T_ws, force,
+                             torque, alarm, status):
                 return
             _stiffness(o_pvec, o_pt, cols, h_load, vdamp, lateral, kc4, kc, smp, r_lin)
     st = loaded_update(f_scr, coefs, xstate, uf, g_col, g_ptr, g_idx, g_val, kidx_w, kidx_v,
@@ -149,10 +157,7 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
         return
     for p in range(n):
         w_dot[p] = smp[5, p]
-    _pack_rail_state(smp, h_pack, rail_packed, vertical, w_dot)
-    st = _contact(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_next, o_ws, o_pt,
-                  o_pvec, F_ws, T_ws, force, torque, alarm)
-    if st != 0:
-        status[ST_CONTACT] = st
+    if not _evaluate(smp, h_pack, vertical, w_dot, cs, idx, pos, rot, vel, angvel, rail_packed, s,
+                     hint, n_next, o_ws, o_pt, o_pvec, F_ws, T_ws, force, torque, alarm, status):
         return
     rail_load_resultants(o_pvec, o_pt, cols[3], res)

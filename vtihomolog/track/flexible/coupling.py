@@ -787,12 +787,7 @@ class FlexibleTrackContact:
         then the contact again on that motion, and so on; the last load completes the track
         step (:meth:`MovingWindowTrack.finish_step`).
         """
-        c = self.contact
-        tr = self.track
-        st = tr.stepper
-        b = self._implicit_buffers()
-        tr.begin_step(float(x.max()))
-        np.subtract(x, tr.origin, out=b.xl)
+        c, tr, st, b = self._begin_implicit_step(x)
         rs = self._rail_state()
         vertical = self._vertical_velocity
         if vertical:
@@ -834,6 +829,16 @@ class FlexibleTrackContact:
                 self._update_rail_contact()
         tr.finish_step(self._rail, x, load, out=self._smp)
 
+    def _begin_implicit_step(self, x):
+        """The window follows the leading wheel and the unloaded track step is made; the
+        wheels' window abscissae go to the implicit buffers. Returns (contact, track, stepper,
+        buffers)."""
+        tr = self.track
+        b = self._implicit_buffers()
+        tr.begin_step(float(x.max()))
+        np.subtract(x, tr.origin, out=b.xl)
+        return self.contact, tr, tr.stepper, b
+
     def _fused_possible(self) -> bool:
         """The compiled single-call path applies: compiled contact (its work arrays) and track."""
         ok = getattr(self, "_fused_ok", None)
@@ -851,12 +856,7 @@ class FlexibleTrackContact:
         results). Returns the contact's force and torque on the bodies (B, 3) [N], [N m]."""
         from vtihomolog.contact.wheel_rail import _C
         from vtihomolog.track.flexible import _coupled_kernel as ck
-        c = self.contact
-        tr = self.track
-        st = tr.stepper
-        b = self._implicit_buffers()
-        tr.begin_step(float(x.max()))
-        np.subtract(x, tr.origin, out=b.xl)
+        c, tr, st, b = self._begin_implicit_step(x)
         if st._flex is None:
             st._rail_inverse(tr.mapper)
         f = getattr(b, "fused", None)
