@@ -87,8 +87,10 @@ def test_flange_forces_at_1e4_match_a_quarter_of_the_step_and_explicit_fails():
     # the physics of the correction: without it the same run stops on a penetration
     explicit = _run(1e-4, 10.0, rail_side=RailSide.EXPLICIT)
     assert not explicit.success and "penetration" in explicit.message
-    # and one track solve per engine step (no Newton iteration) is well outside the 4 % of the
-    # maxima (measured, filtered: 17.06 vs 14.37 kN, +19 %)
+    # one track solve per engine step (no Newton iteration) misses the maxima by more than the
+    # 4 %: before the session-4 contact fixes by +19 % (w1r, filtered 17.06 vs 14.37 kN), after
+    # them by less (w1r -1.8 %, w3r +4.7 %: 15.96 vs 15.25 kN), so DEFAULT_RAIL_ITERATIONS stays 2
     single = _stats(_run(1e-4, 10.0, rail_iterations=1))
     ref = _stats(fine)
-    assert single[("w1r", "Y")][2] > 1.12 * ref[("w1r", "Y")][2]
+    worst = max(abs(single[k][2] - ref[k][2]) / abs(ref[k][2]) for k in ref if k[1] == "Y")
+    assert worst > 0.04
