@@ -78,6 +78,8 @@ def test_window_settings_reach_the_track_and_are_recorded(tmp_path):
     assert res.success, res.message
     window = res.run.metadata["flexible_track"]["window"]
     assert window["rear_length [m]"] == 8.0 and window["front_length [m]"] == 8.0
+    from vtihomolog.track.flexible.window import BACKLOG_TOLERANCE
+    assert window["backlog_tolerance [cells]"] == BACKLOG_TOLERANCE
     assert res.run.metadata["flexible_track"]["contact_time"] == "end_of_step"
     from vtihomolog.engine.model import MAX_STEP_HALVINGS
     settings = res.run.metadata["settings"]

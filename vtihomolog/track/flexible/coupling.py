@@ -58,9 +58,9 @@ from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import DefinitionError, ModelBuildError
 from vtihomolog.track.flexible.assembly import BZ, W as _W_COMP
 from vtihomolog.track.flexible.stepper import Backend, RailLoads, generalised_loads
-from vtihomolog.track.flexible.window import (DEFAULT_ABSORBING_ALPHA, DEFAULT_ABSORBING_LENGTH,
-                                              DEFAULT_FRONT_LENGTH, DEFAULT_REAR_LENGTH,
-                                              MovingWindowTrack)
+from vtihomolog.track.flexible.window import (BACKLOG_TOLERANCE, DEFAULT_ABSORBING_ALPHA,
+                                              DEFAULT_ABSORBING_LENGTH, DEFAULT_FRONT_LENGTH,
+                                              DEFAULT_REAR_LENGTH, MovingWindowTrack)
 
 __all__ = ["FlexibleTrackContact", "CouplingOptions", "ContactTime", "RailSide", "flexible_contact_for",
            "GAUGE_DEPTH", "GRID_TOLERANCE", "DEFAULT_RAIL_ITERATIONS", "grid_cell", "grid_step"]
@@ -520,8 +520,15 @@ class FlexibleTrackContact:
         self._rs_cache = g.cache
         return g.rail_state
 
-    def _wheel_loads(self):
+    def _wheel_loads(self, resultants=None):
         """Loads of the last contact evaluation on the rails, combined per wheel (2W,).
+
+        Parameters
+        ----------
+        resultants : ndarray (3, 2W) or None
+            The resultants ``fy``, ``fz``, ``e`` already formed by the compiled step's final
+            contact evaluation (the same kernel on the same point loads, so bitwise equal to
+            forming them again); None forms them from the contact.
 
         Returns new arrays ``s`` (W,) [m], ``fy``, ``fz`` (lateral + left, vertical + up, on
         the rail, track axes) [N] and ``e`` (lateral position of the vertical load on the
@@ -531,7 +538,10 @@ class FlexibleTrackContact:
         g = self._glue_buffers()
         W = self.n_wheelsets
         out = np.empty((3, 2 * W))
-        if g.views is not None:
+        if resultants is not None:
+            out[:] = resultants
+            s = g.views[0].copy()
+        elif g.views is not None:
             # compiled, from the contact's work arrays: no dict, no copies
             self.contact.rail_load_resultants(out.reshape(3, W, 2))
             s = g.views[0].copy()
@@ -760,7 +770,7 @@ class FlexibleTrackContact:
         implicit = self.options.rail_side_used is RailSide.IMPLICIT
         if implicit and FUSED_IMPLICIT_STEP and self._fused_possible():
             force, torque = self._fused_implicit_step(t, state, x)
-            s_new, fy_new, fz_new, e_new = self._fused_step_loads()
+            s_new, fy_new, fz_new, e_new = self._wheel_loads(resultants=self._impl.res_flat)
         else:
             if implicit:
                 self._implicit_track_step(t, state, x)      # leaves the rail sample at x in _smp
@@ -902,16 +912,6 @@ class FlexibleTrackContact:
             np.copyto(g.wvp, self._smp[:3])
             self._rs_cache = g.cache
         return f.force, f.torque
-
-    def _fused_step_loads(self):
-        """:meth:`_wheel_loads` of the compiled step's final contact evaluation, from the
-        resultants the kernel left in the implicit buffers (the same kernel on the same point
-        loads: bitwise equal, without evaluating them again)."""
-        g = self._glue_buffers()
-        fy, fz, e = self._impl.res_flat.copy()
-        if not g.lateral:
-            fy.fill(0.0)
-        return g.views[0].copy(), fy, fz, e
 
     def _implicit_buffers(self):
         b = getattr(self, "_impl", None)
@@ -1168,7 +1168,8 @@ class FlexibleTrackContact:
                            "absorbing_alpha [1/s]": o.absorbing_alpha, "length [m]": tr.length,
                            "n_cells": int(tr.model.n_cells), "cell_length [m]": tr.cell_length,
                            "n_dofs": int(tr.n_dofs), "lateral": bool(tr.model.lateral),
-                           "rail_element_length [m]": float(ts.rail_element_length or tr.mapper.L)},
+                           "rail_element_length [m]": float(ts.rail_element_length or tr.mapper.L),
+                           "backlog_tolerance [cells]": BACKLOG_TOLERANCE},
                 "time_step [s]": float(tr.stepper.dt), "substeps": o.substeps,
                 "contact_time": o.contact_time.value, "rail_side": o.rail_side_used.value,
                 "rail_iterations": o.rail_iterations_used,
