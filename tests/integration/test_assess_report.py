@@ -118,6 +118,26 @@ def test_exceeded_limit_fails_the_assessment(tmp_path):
     assert "limits exceeded" in a.message and "y*rms" in a.message
 
 
+def test_exceeded_message_names_each_criterion_once(tmp_path):
+    """Dynamic parts scaled by 6: two-sided values (y*s, z*s, ...) exceed with their F1, F2 and
+    CV rows; the message names each criterion, signal and zone once, with its largest
+    percentage."""
+    d = write_synthetic_run(tmp_path / "r", SyntheticRun(track=TRACK, losses=(), amplitude=6.0))
+    a = assess_run(d)
+    df = a.to_pandas()
+    pct = df["percent"].astype(float)
+    over = df[pct > 100.0]
+    assert over.groupby(["quantity", "signal", "zone"]).size().max() > 1   # the case tested
+    entries = a.message.split("limits exceeded: ")[1].split("; contact loss")[0].split("; ")
+    keys = [e.rsplit(" ", 2)[0] for e in entries]
+    assert len(keys) == len(set(keys))
+    assert len(keys) == over.groupby(["quantity", "signal", "zone"]).ngroups
+    for e in entries:
+        q, sig, zone, value, _ = e.split(" ")
+        rows = df[(df.quantity == q) & (df.signal == sig) & (df.zone == zone)]
+        assert float(value) == pytest.approx(pct[rows.index].max(), abs=0.5)
+
+
 def test_assess_exit_codes(tmp_path, capsys):
     inc = write_synthetic_run(tmp_path / "inc", SyntheticRun(track=TRACK, losses=LOSS,
                                                              complete=False))

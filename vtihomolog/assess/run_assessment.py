@@ -435,8 +435,12 @@ def assess_run(run: RunFolder | str | os.PathLike, standard: str = "EN 14363:200
     if not run.complete:
         msgs.append(f"run incomplete: {run.message}")
     if not over.empty:
+        # one entry per criterion, signal and zone: a two-sided value's F1, F2 and CV rows
+        # would otherwise repeat it with their own percentages
+        worst = (over.assign(percent=pct[pct > 100.0])
+                 .groupby(["quantity", "signal", "zone"], sort=False)["percent"].max())
         msgs.append("limits exceeded: " + "; ".join(
-            f"{r.quantity} {r.signal} {r.zone} {r.percent:.0f} %" for r in over.itertuples()))
+            f"{q} {sig} {z} {p:.0f} %" for (q, sig, z), p in worst.items()))
     if contact is not None and contact.worst is not None:
         w = contact.worst
         msgs.append(f"contact loss: longest {w.length:.2f} m, {w.wheel} from s = {w.s_start:.1f} m "
