@@ -475,7 +475,31 @@ def read_campaign_status(output: str | os.PathLike) -> dict:
     return data if isinstance(data, dict) else {}
 
 
-def _write_status(campaign: Campaign, records: dict[str, RunRecord]) -> Path:
+def _wall_time_history(status: dict) -> dict[str, float]:
+    """Wall time [s] of the last finished run of each case label in a status file: its
+    ``wall_time_history`` merged with the wall times of its runs (these win)."""
+    hist = status.get("wall_time_history")
+    out = {str(k): float(v) for k, v in hist.items()
+           if isinstance(v, (int, float)) and math.isfinite(v)} if isinstance(hist, dict) else {}
+    runs = status.get("runs")
+    for entry in (runs.values() if isinstance(runs, dict) else ()):
+        if isinstance(entry, dict):
+            wt, label = entry.get("wall_time"), entry.get("label")
+            if isinstance(wt, (int, float)) and math.isfinite(wt) and isinstance(label, str):
+                out[label] = float(wt)
+    return out
+
+
+def longest_first(cases, history: dict[str, float]) -> list:
+    """The cases in the order to start them: cases without a recorded wall time first (in file
+    order: they may be long), then by the wall time [s] of their label's last run, longest
+    first (with as many workers as runs left, the campaign then ends soonest; a list
+    scheduling rule, Graham R.L. (1969) SIAM J. Appl. Math. 17(2), 416-429)."""
+    return sorted(cases, key=lambda c: -history.get(c.label, math.inf))
+
+
+def _write_status(campaign: Campaign, records: dict[str, RunRecord],
+                  history: dict[str, float] | None = None) -> Path:
     out = Path(campaign.output)
     out.mkdir(parents=True, exist_ok=True)
     runs = {}
@@ -494,6 +518,8 @@ def _write_status(campaign: Campaign, records: dict[str, RunRecord]) -> Path:
             "source_file": campaign.source_file,
             "updated": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
             "counts": _counts(records.values()), "runs": runs}
+    if history:
+        data["wall_time_history"] = dict(sorted(history.items()))
     target = status_path(out)
     tmp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
     tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
@@ -659,7 +685,11 @@ def _run(campaign, run_function, workers, scheduler, progress, resume, retry_fai
          mp_context, t_start) -> CampaignResult:
     out = Path(campaign.output)
     total = len(campaign.cases)
-    previous = read_campaign_status(out).get("runs", {}) if resume else {}
+    status_before = read_campaign_status(out)
+    previous = status_before.get("runs", {}) if resume else {}
+    # wall times of earlier runs of the same cases (also under other ids: other code or
+    # inputs) decide the start order; kept in the status file for the next campaign
+    history = _wall_time_history(status_before)
     records: dict[str, RunRecord] = {}
     index = {c.id: i + 1 for i, c in enumerate(campaign.cases)}
     width = len(str(total))
@@ -717,7 +747,7 @@ def _run(campaign, run_function, workers, scheduler, progress, resume, retry_fai
         emit(ProgressKind.RUN_SKIPPED,
              f"[{index[rec.case.id]:>{width}}/{total}] kept     {rec.case.label} "
              f"({rec.status.value}, id {rec.case.id})", rec.case, rec)
-    status_file = _write_status(campaign, records)
+    status_file = _write_status(campaign, records, history)
 
     t_runs = time.perf_counter()
     n_run_done = 0
@@ -728,7 +758,9 @@ def _run(campaign, run_function, workers, scheduler, progress, resume, retry_fai
                         float(outcome["wall_time"]), False,
                         FailureReason.from_dict(outcome.get("reason")))
         records[case.id] = rec
-        _write_status(campaign, records)
+        if math.isfinite(rec.wall_time):
+            history[case.label] = rec.wall_time
+        _write_status(campaign, records, history)
         n_run_done += 1
         word = {"done": "done   ", "stopped": "STOPPED", "failed": "FAILED "}[rec.status.value]
         text = (f"[{index[case.id]:>{width}}/{total}] {word}  {case.label} in "
@@ -744,7 +776,7 @@ def _run(campaign, run_function, workers, scheduler, progress, resume, retry_fai
              f"{_fmt_time(time.perf_counter() - t_start)}, about {_fmt_time(eta)} left",
              None, None)
 
-    pending = deque(to_run)
+    pending = deque(longest_first(to_run, history))
     suspects: list[RunCase] = []
     isolating = False
     inflight: dict = {}
@@ -795,7 +827,7 @@ def _run(campaign, run_function, workers, scheduler, progress, resume, retry_fai
                 finish(case, outcome)
     except KeyboardInterrupt:
         executor.reset()
-        _write_status(campaign, records)
+        _write_status(campaign, records, history)
         emit(ProgressKind.CAMPAIGN_FINISHED,
              f"interrupted: {_summary_text(campaign.name, records.values())}; "
              f"status in {status_file}")
@@ -804,7 +836,7 @@ def _run(campaign, run_function, workers, scheduler, progress, resume, retry_fai
         executor.close()
 
     result = CampaignResult(campaign, tuple(records[c.id] for c in campaign.cases),
-                            str(_write_status(campaign, records)),
+                            str(_write_status(campaign, records, history)),
                             time.perf_counter() - t_start)
     emit(ProgressKind.CAMPAIGN_FINISHED,
          f"{result.message}; wall time {_fmt_time(result.wall_time)}; status in "

@@ -213,3 +213,54 @@ def test_a_second_campaign_in_the_same_folder_is_refused(tmp_path):
     # the lock of a dead process is stale: taken over, and removed at the end
     assert run_campaign(c, fake_run, workers=0, stream=None).success
     assert not lock.exists()
+
+
+def test_longest_first_order():
+    """Cases without a recorded wall time first in file order, then longest first (stable)."""
+    from types import SimpleNamespace
+    from vtihomolog.campaign import longest_first
+    cases = [SimpleNamespace(label=x) for x in ("a", "b", "c", "d", "e")]
+    order = longest_first(cases, {"a": 10.0, "b": 50.0, "d": 10.0})
+    assert [c.label for c in order] == ["c", "e", "b", "a", "d"]
+
+
+def test_runs_start_longest_first_by_the_recorded_wall_times(tmp_path):
+    """A status file's wall times (here written by hand, as a previous campaign with other ids
+    would leave them) decide the start order; the new status file keeps the history, updated
+    with this campaign's wall times."""
+    c = make_campaign(tmp_path, seeds=[1, 7, 8])
+    by_seed = {k.seed: k for k in c.cases}
+    out = Path(c.output)
+    out.mkdir(parents=True)
+    (out / STATUS_FILENAME).write_text(json.dumps({
+        "format": 1, "runs": {},
+        "wall_time_history": {by_seed[1].label: 5.0, by_seed[7].label: 90.0}}))
+    run_campaign(c, fake_run, workers=0, stream=None)
+    # seed 8 has no history (first), then seed 7 (90 s) before seed 1 (5 s)
+    assert CALLS == [by_seed[8].id, by_seed[7].id, by_seed[1].id]
+    saved = read_campaign_status(out)
+    assert set(saved["wall_time_history"]) == {k.label for k in c.cases}
+    assert saved["wall_time_history"][by_seed[7].label] == pytest.approx(
+        saved["runs"][by_seed[7].id]["wall_time"])
+
+
+def test_start_order_does_not_change_the_results(tmp_path):
+    """The same campaign started in the opposite order gives the same run folders."""
+    results = []
+    for i, hist in enumerate(({}, None)):
+        (tmp_path / str(i)).mkdir()
+        c = make_campaign(tmp_path / str(i), seeds=[1, 7, 8])
+        out = Path(c.output)
+        out.mkdir(parents=True)
+        if hist is None:
+            hist = {k.label: float(n) for n, k in enumerate(c.cases)}  # reversed start order
+        (out / STATUS_FILENAME).write_text(json.dumps({"format": 1, "runs": {},
+                                                       "wall_time_history": hist}))
+        CALLS.clear()
+        res = run_campaign(c, fake_run, workers=0, stream=None)
+        results.append((list(CALLS), {r.case.id: read_run_folder(r.folder).signals
+                                      for r in res.records}))
+    assert results[0][0] == list(reversed(results[1][0]))
+    assert results[0][1].keys() == results[1][1].keys()
+    for k in results[0][1]:
+        assert results[0][1][k].equals(results[1][1][k])
