@@ -33,6 +33,7 @@ import math
 import numpy as np
 import pytest
 
+from oscillation import cycle_amplitudes, up_crossings
 from vtihomolog.contact.conicity import contact_functions, equivalent_conicity, setup_wheelset_track
 from vtihomolog.profiles import rail_60e1, s1002
 from vtihomolog.simulate import run_case
@@ -61,12 +62,10 @@ def _oscillation(d, wheelset: int, window: float):
     y = d[f"ws{wheelset}.y [m]"].to_numpy()[last]
     y = y - y.mean()
     s = d["s [m]"].to_numpy()[last]
-    up = np.flatnonzero((y[:-1] < 0) & (y[1:] >= 0))
+    up, s_up = up_crossings(s, y)
     if len(up) < 3:
         return 0.0, math.nan
-    s_up = s[up] - y[up] * (s[up + 1] - s[up]) / (y[up + 1] - y[up])
-    amp = float(np.mean([np.abs(y[i:j]).max() for i, j in zip(up[:-1], up[1:])]))
-    return amp, float(np.diff(s_up).mean())
+    return float(cycle_amplitudes(y, up).mean()), float(np.diff(s_up).mean())
 
 
 def test_klingel_reference_is_in_the_expected_range():

@@ -28,6 +28,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from oscillation import cycle_amplitudes, up_crossings
 from vtihomolog.definitions import load_vehicle
 from vtihomolog.simulate import run_case
 
@@ -99,12 +100,11 @@ def test_simple_lrv_lower_sway_free_oscillation_vs_hand_analysis():
     # without the skates' and kingpins' restoring forces there would be no oscillation at all
     assert np.abs(x).max() > 0.1
 
-    up = np.flatnonzero((x[:-1] < 0) & (x[1:] >= 0))
-    t_up = t[up] - x[up] * (t[up + 1] - t[up]) / (x[up + 1] - x[up])
+    up, t_up = up_crossings(t, x)
     assert len(t_up) >= 4
     f_sim = 1.0 / np.diff(t_up).mean()
     # amplitude of each full cycle between up-crossings -> logarithmic decrement
-    amp = np.array([np.abs(x[i:j]).max() for i, j in zip(up[:-1], up[1:])])
+    amp = cycle_amplitudes(x, up)
     delta = np.log(amp[0] / amp[-1]) / (len(amp) - 1)
     zeta_sim = delta / np.hypot(2 * np.pi, delta)
 

@@ -430,15 +430,14 @@ def assess_run(run: RunFolder | str | os.PathLike, standard: str = "EN 14363:200
                             assumptions=uniq, notes=notes)
     df = assessment.to_pandas()
     pct = pd.to_numeric(df["percent"], errors="coerce")
-    over = df[pct > 100.0]
+    over = df.assign(percent=pct)[pct > 100.0]
     msgs = []
     if not run.complete:
         msgs.append(f"run incomplete: {run.message}")
     if not over.empty:
         # one entry per criterion, signal and zone: a two-sided value's F1, F2 and CV rows
         # would otherwise repeat it with their own percentages
-        worst = (over.assign(percent=pct[pct > 100.0])
-                 .groupby(["quantity", "signal", "zone"], sort=False)["percent"].max())
+        worst = over.groupby(["quantity", "signal", "zone"], sort=False)["percent"].max()
         msgs.append("limits exceeded: " + "; ".join(
             f"{q} {sig} {z} {p:.0f} %" for (q, sig, z), p in worst.items()))
     if contact is not None and contact.worst is not None:
