@@ -1528,8 +1528,10 @@ def _sha(path: str) -> str | None:
 
 
 def build_metadata(case: RunCase, engine_versions: dict, contact, irregularities, q0: dict,
-                   run_assumptions: list[dict], extra: dict | None = None) -> dict:
-    """metadata.json content (keys of docs/run_folder.md)."""
+                   run_assumptions: list[dict], extra: dict | None = None,
+                   clearance_jacobian: str | None = None) -> dict:
+    """metadata.json content (keys of docs/run_folder.md); ``clearance_jacobian``: the
+    engine's :meth:`EngineModel.clearance_jacobian` (None: no clearance joints)."""
     from vtihomolog.engine.model import MAX_STEP_HALVINGS, EngineOptions
     v, tr = case.vehicle, case.track
     ws = wheelset_indices(v)
@@ -1589,6 +1591,7 @@ def build_metadata(case: RunCase, engine_versions: dict, contact, irregularities
         "wheelsets": {str(k + 1): v.bodies[i].name for k, i in enumerate(ws)},
         "reference_body": v.bodies[ref].name,
         "settings": {"dt [s]": case.settings.dt, "solver": "exudyn generalized-alpha, EigenSparse, modified Newton",
+                     "clearance_jacobian": clearance_jacobian,
                      "spectral_radius [-]": case.settings.spectral_radius,
                      "newton_absolute_tolerance [N]": case.settings.newton_tolerance,
                      "newton_relative_tolerance [-]": case.settings.newton_relative_tolerance,
@@ -2214,6 +2217,7 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
             events.append({"kind": st.reason.value, "time": st.time, "position": st.position,
                            "detail": st.detail})
         meta = build_metadata(case, versions, wrc, irr, q0, run_assumptions,
+                              clearance_jacobian=model.clearance_jacobian(),
                               extra={"wall_time [s]": holder["wall"], "placement_dz [m]": dz,
                                      "placement_roll [rad]": {vehicle.bodies[w].name: r
                                                               for w, r in roll.items()},

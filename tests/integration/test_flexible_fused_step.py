@@ -52,6 +52,11 @@ def test_fused_step_equals_the_python_chain(variant, monkeypatch):
     ta = fused.metadata["flexible_track_passage"]
     tb = chain.metadata["flexible_track_passage"]
     assert ta == tb
+    # the same number of rail-side solves, more than the least two in some steps: the settling
+    # test of the extra iterations (rail_iterations_max) ran and decided alike in both paths
+    sa = fused.metadata["flexible_track"]["rail_solves_per_step"]
+    assert sa == chain.metadata["flexible_track"]["rail_solves_per_step"]
+    assert 2.0 < sa <= coupling.DEFAULT_RAIL_ITERATIONS_MAX
     # the flange stretch: flange contact happened (what makes the comparison worth something)
     assert a["w1r.Y [N]"].max() > 8e3
     if variant == "detailed":                       # retried steps: the track rolled back

@@ -106,16 +106,46 @@ def test_jacobian_equals_central_differences_of_the_force_uf(contact_state):
     ~3e-8: round-off of the 2e-8 difference of ~20 m positions, k = 6e7 N/m); the stiffness
     entries are ~2.5e8, so a zero or a sign error fails."""
     g, q, v = contact_state
-    Jq = g.force_jacobian(list(q), list(v), 1.0, 0.0).copy()
-    Jv = g.force_jacobian(list(q), list(v), 0.0, 1.0).copy()
+    scheme = g.differences
+    try:
+        g.differences = cu.FiniteDifference.CENTRAL
+        Jq = g.force_jacobian(list(q), list(v), 1.0, 0.0).copy()
+        Jv = g.force_jacobian(list(q), list(v), 0.0, 1.0).copy()
+        # Exudyn's convention: derivative of the left-hand side, scaled by fODE2, fODE2_t
+        K = np.array(g.jacobian(None, 0.0, 0, list(q), list(v), 0.7, 0.3).Convert2DenseMatrix())
+    finally:
+        g.differences = scheme
     Rq = _fd(g, q, v, 0, 1e-8)
     Rv = _fd(g, q, v, 1, 1e-7)
     assert np.abs(Rq).max() > 1e7 and np.abs(Rv).max() > 1e3
     np.testing.assert_allclose(Jq, Rq, rtol=0, atol=1e-6 * np.abs(Rq).max())
     np.testing.assert_allclose(Jv, Rv, rtol=0, atol=1e-6 * np.abs(Rv).max())
-    # Exudyn's convention: derivative of the left-hand side, scaled by fODE2, fODE2_t
-    K = np.array(g.jacobian(None, 0.0, 0, list(q), list(v), 0.7, 0.3).Convert2DenseMatrix())
     np.testing.assert_allclose(K, -(0.7 * Jq + 0.3 * Jv), rtol=0, atol=1e-9 * np.abs(K).max())
+
+
+def test_forward_differences_equal_central_differences_of_the_force_uf(contact_state):
+    """FiniteDifference.FORWARD (one load evaluation per coordinate against the unperturbed
+    slice load): the same reference (a) as the central scheme. Its truncation error is
+    h f''/2: zero for the parts of the slice law that are linear in the perturbed coordinate
+    (the elastic_damped law of the guides, the friction ramp), O(h / journal radius) ~ 4e-7
+    relative for the rotations; a slice whose sliding velocity sits at a kink of the friction
+    correction (v0, v1) gets the one-sided derivative where the central scheme averages the two
+    sides. Tolerance 1e-4 of the largest entry (observed 7e-6 in q, 3e-5 in q_t, the latter
+    on 8 of 5929 entries). A zero, a missing base load (which would add f/h ~ 1e11) or a
+    halved entry fails."""
+    g, q, v = contact_state
+    scheme = g.differences
+    try:
+        g.differences = cu.FiniteDifference.FORWARD
+        Jq = g.force_jacobian(list(q), list(v), 1.0, 0.0).copy()
+        Jv = g.force_jacobian(list(q), list(v), 0.0, 1.0).copy()
+    finally:
+        g.differences = scheme
+    Rq = _fd(g, q, v, 0, 1e-8)
+    Rv = _fd(g, q, v, 1, 1e-7)
+    assert np.abs(Rq).max() > 1e7 and np.abs(Rv).max() > 1e3
+    np.testing.assert_allclose(Jq, Rq, rtol=0, atol=1e-4 * np.abs(Rq).max())
+    np.testing.assert_allclose(Jv, Rv, rtol=0, atol=1e-4 * np.abs(Rv).max())
 
 
 def test_jacobian_is_zero_out_of_contact(lrv):

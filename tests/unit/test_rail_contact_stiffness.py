@@ -23,7 +23,9 @@ import pytest
 from conftest import REPO_ROOT
 from vtihomolog.definitions import load_vehicle
 from vtihomolog.errors import DefinitionError
-from vtihomolog.track.flexible.coupling import (DEFAULT_RAIL_ITERATIONS, GRID_TOLERANCE, ContactTime,
+from vtihomolog.track.flexible.coupling import (DEFAULT_RAIL_ITERATIONS,
+                                                DEFAULT_RAIL_ITERATIONS_MAX,
+                                                DEFAULT_RAIL_TOLERANCE, GRID_TOLERANCE, ContactTime,
                                                 CouplingOptions, RailSide, RailVelocity, grid_cell)
 
 sys.path.insert(0, str(REPO_ROOT / "tests" / "integration"))
@@ -162,6 +164,20 @@ def test_coupling_options_of_the_rail_side():
         CouplingOptions(contact_time=ContactTime.END, rail_side=RailSide.EXPLICIT, rail_iterations=2)
     with pytest.raises(DefinitionError, match="RailSide"):
         CouplingOptions(contact_time=ContactTime.END, rail_side="implicit")
+    # the extra iterations: default range 2..4 with the settling tolerance; an explicit
+    # rail_iterations alone keeps its fixed count; EXPLICIT has one
+    assert end.rail_iterations_max_used == DEFAULT_RAIL_ITERATIONS_MAX
+    assert end.rail_tolerance_used == DEFAULT_RAIL_TOLERANCE
+    assert CouplingOptions(contact_time=ContactTime.END, rail_iterations=3).rail_iterations_max_used == 3
+    assert CouplingOptions(contact_time=ContactTime.END, rail_iterations=1,
+                           rail_iterations_max=5).rail_iterations_max_used == 5
+    assert CouplingOptions().rail_iterations_max_used == 1
+    with pytest.raises(DefinitionError, match="rail_iterations_max"):
+        CouplingOptions(contact_time=ContactTime.END, rail_iterations=3, rail_iterations_max=2)
+    with pytest.raises(DefinitionError, match="rail_iterations_max > 1 needs rail_side IMPLICIT"):
+        CouplingOptions(rail_iterations_max=2)
+    with pytest.raises(DefinitionError, match="rail_tolerance"):
+        CouplingOptions(contact_time=ContactTime.END, rail_tolerance=-1e-6)
     assert end.rail_velocity_used is RailVelocity.VERTICAL
     assert CouplingOptions().rail_velocity_used is RailVelocity.NONE
     assert CouplingOptions(contact_time=ContactTime.END,
@@ -181,3 +197,17 @@ def test_grid_cell_counts_each_dt_interval_once():
     # a halved step's mid time, and an engine continuing half a step off the grid
     assert grid_cell(5.5 * dt, dt) == 5
     assert [grid_cell((k + 0.5) * dt, dt) for k in range(3)] == [0, 1, 2]
+
+
+def test_rail_motion_change_is_the_largest_displacement_change():
+    """The settling measure of the extra rail-side iterations: the largest of |dv|, |dw| and
+    h |dphi| over the wheels [m] (closed form on three hand-made wheels)."""
+    from vtihomolog.track.flexible._coupled_kernel import rail_motion_change
+    r_prev = np.zeros((3, 3))
+    r = np.zeros((3, 3))
+    r[0, 0] = 2e-6          # lateral
+    r[1, 1] = -3e-6         # vertical
+    r[2, 2] = 5e-5          # roll [rad], times h = 0.1 m: 5e-6 m
+    assert rail_motion_change(r, r_prev, 0.1) == pytest.approx(5e-6, rel=1e-12)
+    assert rail_motion_change(r, r_prev, 0.01) == pytest.approx(3e-6, rel=1e-12)
+    assert rail_motion_change(r_prev, r_prev, 0.1) == 0.0

@@ -107,10 +107,26 @@ DEFAULT_JACOBIAN = JacobianMode.COMPILED
 #: USER_FUNCTION). USER_FUNCTION: PRE_NEWTON is bitwise the same but measured only 2-5 % faster
 #: on the detailed LRV run (docs/performance.md, "Vehicle step"), below the bar for a default
 DEFAULT_EVALUATION = ForceEvaluation.USER_FUNCTION
-#: central-difference steps of the compiled Jacobian: coordinates [m], [-], [rad] and their
+#: finite-difference steps of the compiled Jacobian: coordinates [m], [-], [rad] and their
 #: rates [m/s], [1/s], [rad/s]; see :func:`clearance_force_jacobian`
 STEP_COORDINATE = 1.0e-8
 STEP_VELOCITY = 1.0e-7
+
+
+class FiniteDifference(enum.Enum):
+    """Difference scheme of the compiled clearance Jacobian (:func:`clearance_force_jacobian`)."""
+
+    CENTRAL = "central"        # two load evaluations per coordinate, error O(h^2)
+    FORWARD = "forward"        # one load evaluation per coordinate, error O(h)
+
+
+#: scheme of the compiled clearance Jacobian when :func:`add_clearance_user_functions` is not
+#: given one. The Jacobian only steers the modified Newton iteration: the residual, and so the
+#: solution to the Newton tolerance, does not depend on it. FORWARD: half the slice-load
+#: evaluations per update; 0-16 % less CPU for the detailed LRV in curves, where the guides'
+#: friction made the Newton matrix be updated in ~half of the steps (docs/performance.md
+#: "Session 7")
+DEFAULT_DIFFERENCES = FiniteDifference.FORWARD
 
 
 @njit(cache=True, nogil=True)
@@ -139,7 +155,7 @@ def _body_generalized(code, X, b, load, force_sign, moff, g):  # pragma: no cove
 
 @njit(cache=True, nogil=True)
 def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, scale_v,
-                             h_q, h_v, out):  # pragma: no cover - compiled
+                             h_q, h_v, out, forward=False):  # pragma: no cover - compiled
     """Jacobian of the generalised clearance forces, ``scale_q df/dq + scale_v df/dq_t`` (numba).
 
     Parameters
@@ -161,11 +177,14 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
         Factors of the coordinate and velocity derivatives [-] (Exudyn passes
         ``-fODE2``, ``-fODE2_t`` through :meth:`_Group.jacobian`).
     h_q, h_v : float
-        Central-difference steps of the coordinates [m], [-], [rad] and of the rates
+        Difference steps of the coordinates [m], [-], [rad] and of the rates
         [m/s], [1/s], [rad/s].
     out : ndarray (n, n)
         Output, overwritten: ``out[r, c] = scale_q df_r/dq_c + scale_v df_r/dqt_c`` with
         ``f`` the generalised forces [N], [N m] of the force user function.
+    forward : bool
+        Forward differences (one load evaluation per coordinate, against the unperturbed
+        load of the slice; truncation error O(h)) instead of central ones (two, O(h^2)).
 
     Returns
     -------
@@ -179,7 +198,8 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
     each over the <= 14 coordinates and 14 rates of its bodies, by central differences of
     :func:`vtihomolog.joints._kernel.clearance_slice_load` (its geometry half is not repeated
     for the rate perturbations), followed by the generalised-force map ``G^T M`` (which itself
-    depends on the rotation coordinates). Truncation error O(h^2). A slice out of contact at
+    depends on the rotation coordinates). Truncation error O(h^2) (O(h) with ``forward``).
+    A slice out of contact at
     ``(q, qt)`` that a +h step would bring into contact is not differentiated (one-sided zero
     derivative at the kink); a slice in contact whose -h step opens it gets the one-sided
     average. The impact velocities stay frozen: the semantics of the force user function
@@ -218,6 +238,8 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
     geo = np.zeros((1, GEO_SIZE))
     gi = np.zeros(7)
     gj = np.zeros(7)
+    gi0 = np.zeros(7)
+    gj0 = np.zeros(7)
     n_contact = 0
     for k in range(S):
         bi = igeo[k, 0]
@@ -225,16 +247,21 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
         if not slice_contact_geometry(k, fgeo, igeo, pos, rot, geo0, 0):
             continue
         n_contact += 1
+        if forward:
+            # the unperturbed generalised loads, subtracted from every perturbed one
+            slice_contact_load(k, fgeo, igeo, iv, pos, vel, om, geo0, 0, load)
+            _body_generalized(bmap[bi, 0], X, bi, load, 1.0, 3, gi0)
+            _body_generalized(bmap[bj, 0], X, bj, load, -1.0, 6, gj0)
         for side in range(2):
             b = bi if side == 0 else bj
             for lvl in range(2):
                 h = h_q if lvl == 0 else h_v
-                fac = (scale_q if lvl == 0 else scale_v) / (2.0 * h)
+                fac = (scale_q if lvl == 0 else scale_v) / (h if forward else 2.0 * h)
                 if fac == 0.0:
                     continue
                 for c in range(nc[b]):
                     col = bmap[b, 1 + c]
-                    for sgn_i in range(2):
+                    for sgn_i in range(1 if forward else 2):
                         sgn = 1.0 - 2.0 * sgn_i
                         # perturb body b in place (its rows are restored below)
                         if lvl == 0:
@@ -258,6 +285,11 @@ def clearance_force_jacobian(q, qt, qref, bmap, R0T, fgeo, igeo, iv, scale_q, sc
                         else:
                             XD[b, c] = x0
                         w = sgn * fac
+                        if forward:
+                            for r in range(nc[bi]):
+                                gi[r] -= gi0[r]
+                            for r in range(nc[bj]):
+                                gj[r] -= gj0[r]
                         for r in range(nc[bi]):
                             out[bmap[bi, 1 + r], col] += w * gi[r]
                         for r in range(nc[bj]):
@@ -386,6 +418,7 @@ class _Group:
         self.fgeo, self.igeo = packed_arrays(self.arrays)
         self._jac = np.zeros((n, n))
         self._trip = np.zeros((n * n, 3))
+        self.differences = FiniteDifference.CENTRAL
         self.nodes = [exu.NodeIndex(b.node) for b in bodies]
 
     @property
@@ -426,7 +459,8 @@ class _Group:
         clearance_force_jacobian(np.asarray(q, dtype=float), np.asarray(q_t, dtype=float),
                                  self.qref, self.bmap, self.R0T, self.fgeo, self.igeo,
                                  self._owner.impact_velocity[self._slices], float(scale_q),
-                                 float(scale_v), STEP_COORDINATE, STEP_VELOCITY, self._jac)
+                                 float(scale_v), STEP_COORDINATE, STEP_VELOCITY, self._jac,
+                                 self.differences is FiniteDifference.FORWARD)
         return self._jac
 
     def jacobian(self, mbs, t, item, q, q_t, fODE2, fODE2_t):
@@ -537,7 +571,8 @@ class _ResidualForces:
 def add_clearance_user_functions(model, vehicle: Vehicle,
                                  layout: UserFunctionLayout = UserFunctionLayout.PER_JOINT,
                                  jacobian: JacobianMode | None = None,
-                                 evaluation: ForceEvaluation | None = None
+                                 evaluation: ForceEvaluation | None = None,
+                                 differences: FiniteDifference | None = None
                                  ) -> ClearanceUserFunctions:
     """Add the vehicle's clearance joints to a built model as Exudyn item user functions.
 
@@ -564,6 +599,8 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
         ``simulate`` (statics, linearisation) the force user function is used. None:
         :data:`DEFAULT_EVALUATION` with the compiled Jacobian, USER_FUNCTION with the
         numerical one.
+    differences : FiniteDifference or None
+        Difference scheme of the compiled Jacobian; None: :data:`DEFAULT_DIFFERENCES`.
 
     Returns
     -------
@@ -586,6 +623,7 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
         evaluation = (DEFAULT_EVALUATION if jacobian is JacobianMode.COMPILED
                       else ForceEvaluation.USER_FUNCTION)
     evaluation = ForceEvaluation(evaluation)
+    differences = FiniteDifference(DEFAULT_DIFFERENCES if differences is None else differences)
     if evaluation is ForceEvaluation.PRE_NEWTON and jacobian is not JacobianMode.COMPILED:
         # Exudyn's numerical Jacobian differentiates the force user function; a forceVector is
         # a constant to it, so the clearance stiffness would be missing from the Newton matrix
@@ -612,6 +650,7 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
     mbs = model._mbs
     items = []
     for g in groups:
+        g.differences = differences
         extra = {}
         if jacobian is JacobianMode.COMPILED:
             extra["jacobianUserFunction"] = g.jacobian

@@ -302,6 +302,17 @@ class EngineModel:
     def body_names(self) -> tuple[str, ...]:
         return tuple(b.name for b in self._bodies)
 
+    def clearance_jacobian(self) -> str | None:
+        """How the Newton matrix gets the clearance-joint stiffness, for the run metadata:
+        ``"compiled, forward differences"`` etc.; None without clearance user functions."""
+        uf = getattr(self, "_clearance_uf", None)
+        if uf is None:
+            return None
+        from vtihomolog.engine.connector_uf import JacobianMode
+        if uf.jacobian is JacobianMode.COMPILED:
+            return f"compiled, {uf.groups[0].differences.value} differences"
+        return "Exudyn numerical differentiation of the force user function"
+
     def body_index(self, name: str) -> int:
         """Engine body index of a body name."""
         try:

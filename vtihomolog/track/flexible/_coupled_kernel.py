@@ -20,8 +20,23 @@ from vtihomolog.contact._kernel import (contact_step_packed, rail_contact_stiffn
                                         rail_load_resultants)
 from vtihomolog.track.flexible._kernel import OK, loaded_update, local_response, sample_points
 
-#: status slots of :func:`implicit_rail_side`
-ST_CONTACT, ST_SAMPLE, ST_LOCAL, ST_UPDATE = 0, 1, 2, 3
+#: status slots of :func:`implicit_rail_side` (ST_SOLVES: local solves made, not a status)
+ST_CONTACT, ST_SAMPLE, ST_LOCAL, ST_UPDATE, ST_SOLVES = 0, 1, 2, 3, 4
+
+
+@njit(cache=True, error_model="numpy")
+def rail_motion_change(r, r_prev, h):
+    """Largest change of the rail motion under a wheel between two local solves [m]:
+    ``max_p max(|dv_p|, |dw_p|, h |dphi_p|)`` with ``r = (v, w, phi)`` (3, n) [m, m, rad] and
+    ``h`` [m] the load height above the torsion centre (roll as the lateral motion of the rail
+    top it causes)."""
+    big = 0.0
+    for p in range(r.shape[1]):
+        d = max(abs(r[0, p] - r_prev[0, p]), abs(r[1, p] - r_prev[1, p]),
+                abs(h * (r[2, p] - r_prev[2, p])))
+        if d > big:
+            big = d
+    return big
 
 
 @njit(cache=True, error_model="numpy")
@@ -93,21 +108,26 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
                        kidx_w, kidx_v, kidx_phi, kcoef, kgeo, u, v, rail, xl,
                        uf, flex, f_scr, coefs, xstate, g_col, g_ptr, g_idx, g_val,
                        smp, kc4, kc, r_lin, res, gen, r, load, w_n, w_dot_n, w_dot,
-                       h_pack, h_load, lateral, n_iter, vertical, gain, carry, vdamp, status):
+                       h_pack, h_load, lateral, n_iter, vertical, gain, carry, vdamp, status,
+                       n_max, tol, r_prev):
     """The implicit rail side of one coupled step, after the unloaded track step (numba).
 
     The operations of ``FlexibleTrackContact._implicit_track_step`` and the final contact
     evaluation of ``_compute_end``, in their order: the track sampled at the wheels at t_n; the
     contact on the predicted vehicle and those rails (``n_first`` search iterations); its
-    stiffness; ``n_iter`` times the generalised loads and the local solve, between them the
-    contact again on the solved rail motion; the loaded track update; the contact on the rails
-    at t_n+1, whose ``force``, ``torque`` the vehicle gets and whose resultants are in ``res``.
+    stiffness; at least ``n_iter`` and at most ``n_max`` times the generalised loads and the
+    local solve, between them the contact again on the solved rail motion (after ``n_iter``
+    solves the iteration stops once the rail motion under every wheel changed by at most
+    ``tol`` between the last two solves: :func:`rail_motion_change`); the loaded track update;
+    the contact on the rails at t_n+1, whose ``force``, ``torque`` the vehicle gets and whose
+    resultants are in ``res``.
 
-    Parameters are the arrays of those calls (see the coupling); ``status`` (4,) int64 receives
-    the status codes of the contact, the sampling, the local solves and the update (slots
-    ``ST_*``); the function returns early at the first non-zero one.
+    Parameters are the arrays of those calls (see the coupling); ``r_prev`` (3, n) is scratch;
+    ``status`` (5,) int64 receives the status codes of the contact, the sampling, the local
+    solves and the update (slots ``ST_*``; the function returns early at the first non-zero
+    one) and the number of local solves made (slot ``ST_SOLVES``).
     """
-    for k in range(4):
+    for k in range(5):
         status[k] = 0
     n = xl.shape[0]
     st = sample_points(kidx_w, kidx_v, kidx_phi, kcoef, kgeo[0], kgeo[1], u, v, rail, xl, smp)
@@ -123,7 +143,11 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
         return
     _stiffness(o_pvec, o_pt, cols, h_load, vdamp, lateral, kc4, kc, smp, r_lin)
     resv = res.reshape(3, n)
-    for it in range(n_iter):
+    for p in range(n):
+        r_prev[0, p] = r_lin[0, p]
+        r_prev[1, p] = r_lin[1, p]
+        r_prev[2, p] = r_lin[2, p]
+    for it in range(n_max):
         rail_load_resultants(o_pvec, o_pt, cols[3], res)
         for p in range(n):
             fy, fz, e = resv[0, p], resv[1, p], resv[2, p]
@@ -136,20 +160,27 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
         if st != OK:
             status[ST_LOCAL] = st
             return
-        if it < n_iter - 1:
-            for p in range(n):
-                smp[0, p] = r[1, p]
-                smp[1, p] = r[0, p]
-                smp[2, p] = r[2, p]
-                vz = r[1, p] - w_n[p]
-                vz *= gain
-                vz += carry * w_dot_n[p]
-                w_dot[p] = vz
-            if not _evaluate(smp, h_pack, vertical, w_dot, cs, idx, pos, rot, vel, angvel,
-                             rail_packed, s, hint, n_next, o_ws, o_pt, o_pvec, F_ws, T_ws, force,
-                             torque, alarm, status):
-                return
-            _stiffness(o_pvec, o_pt, cols, h_load, vdamp, lateral, kc4, kc, smp, r_lin)
+        status[ST_SOLVES] = it + 1
+        if it + 1 >= n_max or (it + 1 >= n_iter
+                               and rail_motion_change(r, r_prev, h_load) <= tol):
+            break
+        for p in range(n):
+            r_prev[0, p] = r[0, p]
+            r_prev[1, p] = r[1, p]
+            r_prev[2, p] = r[2, p]
+        for p in range(n):
+            smp[0, p] = r[1, p]
+            smp[1, p] = r[0, p]
+            smp[2, p] = r[2, p]
+            vz = r[1, p] - w_n[p]
+            vz *= gain
+            vz += carry * w_dot_n[p]
+            w_dot[p] = vz
+        if not _evaluate(smp, h_pack, vertical, w_dot, cs, idx, pos, rot, vel, angvel,
+                         rail_packed, s, hint, n_next, o_ws, o_pt, o_pvec, F_ws, T_ws, force,
+                         torque, alarm, status):
+            return
+        _stiffness(o_pvec, o_pt, cols, h_load, vdamp, lateral, kc4, kc, smp, r_lin)
     st = loaded_update(f_scr, coefs, xstate, uf, g_col, g_ptr, g_idx, g_val, kidx_w, kidx_v,
                        kidx_phi, kcoef, kgeo, rail, xl, load, smp)
     if st != OK:

@@ -80,6 +80,19 @@ GRID_TOLERANCE = 1e-3
 #: R 150 m curve of mountain_3km at dt = 1e-4 s within 1 % of the dt = 2.5e-5 s run (mean,
 #: standard deviation, maximum); one gave a maximum 43 % high (docs/track_structures.md).
 DEFAULT_RAIL_ITERATIONS = 2
+#: Most track steps per engine step with the implicit rail side when the rail motion under a
+#: wheel has not settled after DEFAULT_RAIL_ITERATIONS (CouplingOptions.rail_iterations_max):
+#: at the flange root (contact angle 0.4-0.6 rad) two left the contact force of the detailed
+#: LRV's leading outer wheels chattering at 0.4-1.7 kHz in the R 300 m curve of mountain_3km,
+#: with one-step separations whose count followed the time step; three or four removed them
+#: (docs/performance.md, "Session 7").
+DEFAULT_RAIL_ITERATIONS_MAX = 4
+#: Settling criterion of those extra iterations: largest change of the rail motion under any
+#: wheel between the last two local solves [m] (lateral, vertical, and roll times the load
+#: height; CouplingOptions.rail_tolerance). 1e-7 m is ~0.15 % of a 25 kN flange force through
+#: the Hertz stiffness 3N/(2 delta) ~ 3.7e8 N/m; 1e-6 m still left 4 one-step separations and
+#: 0.26 Jacobian updates per step on the 290 m of the Session 7 check (1e-7 m: none, 0.021).
+DEFAULT_RAIL_TOLERANCE = 1.0e-7
 
 #: the implicit rail side in one compiled call (``_coupled_kernel``) where the contact and the
 #: track are compiled; False runs the same operations as Python calls (the reference path of
@@ -249,6 +262,15 @@ class CouplingOptions:
         otherwise. With flange contact the contact point moves over the gauge corner with the
         rail roll, which the linearisation does not see; one iteration more makes dt = 1e-4 s
         reproduce the 2.5e-5 s solution (docs/track_structures.md, "Time-step limit").
+        The least number of iterations when ``rail_iterations_max`` allows more.
+    rail_iterations_max : int or None
+        IMPLICIT only: most track steps per engine step; after ``rail_iterations`` the
+        iteration goes on while the rail motion under a wheel changes by more than
+        ``rail_tolerance`` between the last two. None: ``rail_iterations`` if that is given
+        (a fixed count), else :data:`DEFAULT_RAIL_ITERATIONS_MAX`.
+    rail_tolerance : float or None
+        Settling criterion of those iterations [m] (see ``rail_iterations_max``). None:
+        :data:`DEFAULT_RAIL_TOLERANCE`.
     rail_velocity : RailVelocity or None
         IMPLICIT only: rail velocities given to the contact (:class:`RailVelocity`). None:
         VERTICAL for IMPLICIT, NONE otherwise (EXPLICIT uses ``rail_velocity_cutoff``).
@@ -273,6 +295,8 @@ class CouplingOptions:
     rail_side: RailSide | None = None
     rail_iterations: int | None = None
     rail_velocity: RailVelocity | None = None
+    rail_iterations_max: int | None = None
+    rail_tolerance: float | None = None
 
     @property
     def rail_velocity_used(self) -> RailVelocity:
@@ -296,6 +320,20 @@ class CouplingOptions:
             return int(self.rail_iterations)
         return DEFAULT_RAIL_ITERATIONS if self.rail_side_used is RailSide.IMPLICIT else 1
 
+    @property
+    def rail_iterations_max_used(self) -> int:
+        """``rail_iterations_max``, or its default (see the class notes) when None."""
+        if self.rail_iterations_max is not None:
+            return int(self.rail_iterations_max)
+        if self.rail_iterations is not None or self.rail_side_used is not RailSide.IMPLICIT:
+            return self.rail_iterations_used
+        return max(DEFAULT_RAIL_ITERATIONS_MAX, self.rail_iterations_used)
+
+    @property
+    def rail_tolerance_used(self) -> float:
+        """``rail_tolerance``, or :data:`DEFAULT_RAIL_TOLERANCE` when None [m]."""
+        return float(DEFAULT_RAIL_TOLERANCE if self.rail_tolerance is None else self.rail_tolerance)
+
     def __post_init__(self):
         if self.rail_side is not None and not isinstance(self.rail_side, RailSide):
             raise DefinitionError(f"CouplingOptions.rail_side must be a RailSide, got {self.rail_side!r}")
@@ -309,6 +347,15 @@ class CouplingOptions:
             raise DefinitionError(f"CouplingOptions.rail_iterations must be an int >= 1, got {it!r}")
         if self.rail_iterations_used > 1 and self.rail_side_used is not RailSide.IMPLICIT:
             raise DefinitionError("CouplingOptions.rail_iterations > 1 needs rail_side IMPLICIT")
+        mx = self.rail_iterations_max
+        if mx is not None and not (isinstance(mx, (int, np.integer)) and mx >= self.rail_iterations_used):
+            raise DefinitionError("CouplingOptions.rail_iterations_max must be an int >= "
+                                  f"rail_iterations ({self.rail_iterations_used}), got {mx!r}")
+        if self.rail_iterations_max_used > 1 and self.rail_side_used is not RailSide.IMPLICIT:
+            raise DefinitionError("CouplingOptions.rail_iterations_max > 1 needs rail_side IMPLICIT")
+        tol = self.rail_tolerance
+        if tol is not None and not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol >= 0.0):
+            raise DefinitionError(f"CouplingOptions.rail_tolerance must be >= 0 m, got {tol!r}")
         if self.rail_velocity is not None and not isinstance(self.rail_velocity, RailVelocity):
             raise DefinitionError(f"CouplingOptions.rail_velocity must be a RailVelocity, got {self.rail_velocity!r}")
         if self.rail_velocity_used is RailVelocity.VERTICAL and self.rail_side_used is not RailSide.IMPLICIT:
@@ -433,6 +480,8 @@ class FlexibleTrackContact:
         #: provider calls in a grid cell already stepped (halved engine steps, or the engine
         #: running off the grid after them: no track step)
         self.off_grid_calls = 0
+        #: local solves of the implicit rail side, all steps (metadata: per step)
+        self.rail_solves = 0
 
     # ------------------------------------------------------------------ set-up
     def _support_dofs(self):
@@ -789,7 +838,8 @@ class FlexibleTrackContact:
 
     def _implicit_track_step(self, t, state, x):
         """RailSide.IMPLICIT: the track step with the contact load linearised in the rail
-        motion under the wheels, ``rail_iterations`` times (Newton), see :class:`RailSide`.
+        motion under the wheels, ``rail_iterations`` to ``rail_iterations_max`` times (Newton,
+        stopped when the rail motion has settled to ``rail_tolerance``), see :class:`RailSide`.
 
         The contact is evaluated on the predicted vehicle state and the rails at ``t_n``
         (sampled at the wheels' predicted positions ``x``), the end-of-step rail motion under
@@ -810,10 +860,14 @@ class FlexibleTrackContact:
         c.rail_state = rs
         c.compute(t, state)
         self._update_rail_contact()
+        from vtihomolog.track.flexible._coupled_kernel import rail_motion_change
         n_it = self.options.rail_iterations_used
+        n_max = self.options.rail_iterations_max_used
+        tol = self.options.rail_tolerance_used
         h = b.h
         gen, r, load = b.gen, b.r, b.load
-        for it in range(n_it):
+        r_prev = self._r_lin.copy()
+        for it in range(n_max):
             if b.views:
                 c.rail_load_resultants(b.res)
                 fy, fz, e = b.res_flat
@@ -824,20 +878,23 @@ class FlexibleTrackContact:
                 st.local_response_into(tr.mapper, self._rail, b.xl, gen, self._kc, self._r_lin, r, load)
             else:
                 r[:], load[:] = st.local_response(tr.mapper, self._rail, b.xl, gen, self._kc, self._r_lin)
-            if it < n_it - 1:
-                smp = self._smp
-                smp[0] = r[1]
-                smp[1] = r[0]
-                smp[2] = r[2]
-                rs = self._rail_state(sampled=True)
-                if vertical:
-                    vz = rs.vertical_velocity.reshape(-1)
-                    np.subtract(r[1], b.w_n, out=vz)
-                    vz *= self._velocity_gain
-                    vz += self._velocity_carry * b.w_dot_n
-                c.rail_state = rs
-                c.compute(t, state)
-                self._update_rail_contact()
+            self.rail_solves += 1
+            if it + 1 >= n_max or (it + 1 >= n_it and rail_motion_change(r, r_prev, h) <= tol):
+                break
+            r_prev[:] = r
+            smp = self._smp
+            smp[0] = r[1]
+            smp[1] = r[0]
+            smp[2] = r[2]
+            rs = self._rail_state(sampled=True)
+            if vertical:
+                vz = rs.vertical_velocity.reshape(-1)
+                np.subtract(r[1], b.w_n, out=vz)
+                vz *= self._velocity_gain
+                vz += self._velocity_carry * b.w_dot_n
+            c.rail_state = rs
+            c.compute(t, state)
+            self._update_rail_contact()
         tr.finish_step(self._rail, x, load, out=self._smp)
 
     def _begin_implicit_step(self, x):
@@ -877,7 +934,7 @@ class FlexibleTrackContact:
             n = 2 * self.n_wheelsets
             f = SimpleNamespace(
                 force=np.zeros((B, 3)), torque=np.zeros((B, 3)), w_dot=np.zeros(n),
-                status=np.zeros(4, np.int64),
+                status=np.zeros(5, np.int64), r_prev=np.zeros((3, n)),
                 cols=np.array([_C["in_contact"], _C["penetration"], _C["contact_angle"],
                                _C["rail_lateral"], _C["N_hertz"], _C["N"]], np.int64))
             b.fused = f
@@ -896,8 +953,10 @@ class FlexibleTrackContact:
             b.res, b.gen, b.r, b.load, b.w_n, b.w_dot_n, f.w_dot, float(self.h), float(b.h),
             bool(tr.model.lateral), int(self.options.rail_iterations_used),
             bool(self._vertical_velocity), float(self._velocity_gain), float(self._velocity_carry),
-            vdamp, f.status)
+            vdamp, f.status, int(self.options.rail_iterations_max_used),
+            float(self.options.rail_tolerance_used), f.r_prev)
         code = f.status
+        self.rail_solves += int(code[ck.ST_SOLVES])
         if code[ck.ST_SAMPLE] or code[ck.ST_LOCAL] or code[ck.ST_UPDATE]:
             bad = code[ck.ST_SAMPLE] or code[ck.ST_LOCAL] or code[ck.ST_UPDATE]
             if bad == st._k.NOT_FINITE:
@@ -1136,6 +1195,11 @@ class FlexibleTrackContact:
              "reason": "track steps per engine step, each linearised about the last rail motion "
                        "(implicit rail side; 2 reproduce the dt = 2.5e-5 s flange forces at 1e-4 s)",
              "unconfirmed": False},
+            {"key_path": "track.coupling.rail_iterations_max",
+             "value": f"{o.rail_iterations_max_used} while the rail motion under a wheel changes by "
+                      f"more than {o.rail_tolerance_used:g} m",
+             "reason": "further track iterations where the contact point moves over the flange root "
+                       "(docs/performance.md, Session 7)", "unconfirmed": False},
             {"key_path": "track.coupling.rail_velocity", "value": o.rail_velocity_used.value,
              "reason": ("the contact's normal damping sees the rail's vertical velocity at the wheel "
                         "(Newmark velocity of the implicit iterations, linearised in the contact "
@@ -1173,6 +1237,10 @@ class FlexibleTrackContact:
                 "time_step [s]": float(tr.stepper.dt), "substeps": o.substeps,
                 "contact_time": o.contact_time.value, "rail_side": o.rail_side_used.value,
                 "rail_iterations": o.rail_iterations_used,
+                "rail_iterations_max": o.rail_iterations_max_used,
+                "rail_tolerance [m]": o.rail_tolerance_used,
+                "rail_solves_per_step": (float(self.rail_solves) / self._calls if self._calls
+                                         else None),
                 "rail_velocity": o.rail_velocity_used.value,
                 "retried_steps": int(self.retried_steps),
                 "off_grid_calls": int(self.off_grid_calls),
