@@ -72,6 +72,23 @@ def _fd(g, q, v, level, h):
     return J
 
 
+def _compiled_and_reference(g, q, v, scheme):
+    """The compiled Jacobian's df/dq, df/dq_t and Exudyn-convention matrix (0.7, 0.3) with the
+    difference ``scheme``, and the numpy central differences of the force UF (reference a)."""
+    kept = g.differences
+    try:
+        g.differences = scheme
+        Jq = g.force_jacobian(list(q), list(v), 1.0, 0.0).copy()
+        Jv = g.force_jacobian(list(q), list(v), 0.0, 1.0).copy()
+        K = np.array(g.jacobian(None, 0.0, 0, list(q), list(v), 0.7, 0.3).Convert2DenseMatrix())
+    finally:
+        g.differences = kept
+    Rq = _fd(g, q, v, 0, 1e-8)
+    Rv = _fd(g, q, v, 1, 1e-7)
+    assert np.abs(Rq).max() > 1e7 and np.abs(Rv).max() > 1e3
+    return (Jq, Jv, K), (Rq, Rv)
+
+
 def test_slice_load_sums_to_kernel(contact_state):
     """Sum over the slices of clearance_slice_load = the kernel's body force and torque
     (the kernel is validated against the numpy reference in test_clearance_kernel.py);
@@ -106,20 +123,10 @@ def test_jacobian_equals_central_differences_of_the_force_uf(contact_state):
     ~3e-8: round-off of the 2e-8 difference of ~20 m positions, k = 6e7 N/m); the stiffness
     entries are ~2.5e8, so a zero or a sign error fails."""
     g, q, v = contact_state
-    scheme = g.differences
-    try:
-        g.differences = cu.FiniteDifference.CENTRAL
-        Jq = g.force_jacobian(list(q), list(v), 1.0, 0.0).copy()
-        Jv = g.force_jacobian(list(q), list(v), 0.0, 1.0).copy()
-        # Exudyn's convention: derivative of the left-hand side, scaled by fODE2, fODE2_t
-        K = np.array(g.jacobian(None, 0.0, 0, list(q), list(v), 0.7, 0.3).Convert2DenseMatrix())
-    finally:
-        g.differences = scheme
-    Rq = _fd(g, q, v, 0, 1e-8)
-    Rv = _fd(g, q, v, 1, 1e-7)
-    assert np.abs(Rq).max() > 1e7 and np.abs(Rv).max() > 1e3
+    (Jq, Jv, K), (Rq, Rv) = _compiled_and_reference(g, q, v, cu.FiniteDifference.CENTRAL)
     np.testing.assert_allclose(Jq, Rq, rtol=0, atol=1e-6 * np.abs(Rq).max())
     np.testing.assert_allclose(Jv, Rv, rtol=0, atol=1e-6 * np.abs(Rv).max())
+    # Exudyn's convention: derivative of the left-hand side, scaled by fODE2, fODE2_t
     np.testing.assert_allclose(K, -(0.7 * Jq + 0.3 * Jv), rtol=0, atol=1e-9 * np.abs(K).max())
 
 
@@ -134,16 +141,7 @@ def test_forward_differences_equal_central_differences_of_the_force_uf(contact_s
     on 8 of 5929 entries). A zero, a missing base load (which would add f/h ~ 1e11) or a
     halved entry fails."""
     g, q, v = contact_state
-    scheme = g.differences
-    try:
-        g.differences = cu.FiniteDifference.FORWARD
-        Jq = g.force_jacobian(list(q), list(v), 1.0, 0.0).copy()
-        Jv = g.force_jacobian(list(q), list(v), 0.0, 1.0).copy()
-    finally:
-        g.differences = scheme
-    Rq = _fd(g, q, v, 0, 1e-8)
-    Rv = _fd(g, q, v, 1, 1e-7)
-    assert np.abs(Rq).max() > 1e7 and np.abs(Rv).max() > 1e3
+    (Jq, Jv, _), (Rq, Rv) = _compiled_and_reference(g, q, v, cu.FiniteDifference.FORWARD)
     np.testing.assert_allclose(Jq, Rq, rtol=0, atol=1e-4 * np.abs(Rq).max())
     np.testing.assert_allclose(Jv, Rv, rtol=0, atol=1e-4 * np.abs(Rv).max())
 
