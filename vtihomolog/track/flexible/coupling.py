@@ -480,7 +480,7 @@ class FlexibleTrackContact:
         #: provider calls in a grid cell already stepped (halved engine steps, or the engine
         #: running off the grid after them: no track step)
         self.off_grid_calls = 0
-        #: local solves of the implicit rail side, all steps (metadata: per step)
+        #: local solves of the implicit rail side, retried attempts included (metadata: per step)
         self.rail_solves = 0
 
     # ------------------------------------------------------------------ set-up
