@@ -22,7 +22,7 @@ from vtihomolog.simulate import run_case
 from vtihomolog.track.track_loader import load_track
 
 
-def _run(variant, fused, monkeypatch):
+def _run(variant, fused, monkeypatch, track_coupling=None):
     monkeypatch.setattr(coupling, "FUSED_IMPLICIT_STEP", fused)
     calls = []
     original = coupling.FlexibleTrackContact._fused_implicit_step
@@ -34,14 +34,21 @@ def _run(variant, fused, monkeypatch):
     monkeypatch.setattr(coupling.FlexibleTrackContact, "_fused_implicit_step", counting)
     tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
     res = run_case("lrv_magalhaes2016", tr, 50 / 3.6, variant, None, start=1500.0, distance=2.5,
-                   settle_time=0.2)
+                   settle_time=0.2, track_coupling=track_coupling)
     return res, len(calls)
 
 
-@pytest.mark.parametrize("variant", ["simple", "detailed"])
-def test_fused_step_equals_the_python_chain(variant, monkeypatch):
-    fused, n_fused = _run(variant, True, monkeypatch)
-    chain, n_chain = _run(variant, False, monkeypatch)
+#: the settling iterations of the rail side (an option): 2 to 4 solves until 1e-7 m
+SETTLING = coupling.CouplingOptions(contact_time=coupling.ContactTime.END,
+                                    rail_iterations_max=4, rail_tolerance=1e-7)
+
+
+@pytest.mark.parametrize("variant, settling", [("simple", False), ("detailed", False),
+                                               ("detailed", True)])
+def test_fused_step_equals_the_python_chain(variant, settling, monkeypatch):
+    options = SETTLING if settling else None
+    fused, n_fused = _run(variant, True, monkeypatch, options)
+    chain, n_chain = _run(variant, False, monkeypatch, options)
     assert fused.success and chain.success
     assert n_fused > 2000 and n_chain == 0          # each path ran the one it names
     a, b = fused.to_pandas(), chain.to_pandas()
@@ -52,11 +59,14 @@ def test_fused_step_equals_the_python_chain(variant, monkeypatch):
     ta = fused.metadata["flexible_track_passage"]
     tb = chain.metadata["flexible_track_passage"]
     assert ta == tb
-    # the same number of rail-side solves, more than the least two in some steps: the settling
-    # test of the extra iterations (rail_iterations_max) ran and decided alike in both paths
+    # the same number of rail-side solves; with the settling option more than the least two in
+    # some steps: its test ran and decided alike in both paths
     sa = fused.metadata["flexible_track"]["rail_solves_per_step"]
     assert sa == chain.metadata["flexible_track"]["rail_solves_per_step"]
-    assert 2.0 < sa <= coupling.DEFAULT_RAIL_ITERATIONS_MAX
+    if settling:
+        assert 2.0 < sa <= 4.0
+    else:
+        assert sa == pytest.approx(2.0, abs=0.05)       # two per step (retried attempts too)
     # the flange stretch: flange contact happened (what makes the comparison worth something)
     assert a["w1r.Y [N]"].max() > 8e3
     if variant == "detailed":                       # retried steps: the track rolled back

@@ -80,18 +80,20 @@ GRID_TOLERANCE = 1e-3
 #: R 150 m curve of mountain_3km at dt = 1e-4 s within 1 % of the dt = 2.5e-5 s run (mean,
 #: standard deviation, maximum); one gave a maximum 43 % high (docs/track_structures.md).
 DEFAULT_RAIL_ITERATIONS = 2
-#: Most track steps per engine step with the implicit rail side when the rail motion under a
-#: wheel has not settled after DEFAULT_RAIL_ITERATIONS (CouplingOptions.rail_iterations_max):
-#: at the flange root (contact angle 0.4-0.6 rad) two left the contact force of the detailed
-#: LRV's leading outer wheels chattering at 0.4-1.7 kHz in the R 300 m curve of mountain_3km,
-#: with one-step separations whose count followed the time step; three or four removed them
-#: (docs/performance.md, "Session 7").
-DEFAULT_RAIL_ITERATIONS_MAX = 4
-#: Settling criterion of those extra iterations: largest change of the rail motion under any
-#: wheel between the last two local solves [m] (lateral, vertical, and roll times the load
-#: height; CouplingOptions.rail_tolerance). 1e-7 m is ~0.15 % of a 25 kN flange force through
-#: the Hertz stiffness 3N/(2 delta) ~ 3.7e8 N/m; 1e-6 m still left 4 one-step separations and
-#: 0.26 Jacobian updates per step on the 290 m of the Session 7 check (1e-7 m: none, 0.021).
+#: Most track steps per engine step with the implicit rail side (CouplingOptions.
+#: rail_iterations_max) when none is asked for: DEFAULT_RAIL_ITERATIONS, i.e. no settling
+#: iterations by default. The settling iterations (up to 4 solves until the rail motion settles
+#: to 1e-7 m) removed the flange-root chatter of the detailed LRV on the first 290 m of the
+#: whole-line 40 km/h run (0 instead of 164 one-step separations, 0.021 instead of 0.63 Jacobian
+#: updates per step) but not on the whole line (s = 560-640 m: 1217 zero-contact samples
+#: against 0 with two fixed solves); the chatter is not understood, so the default stays the
+#: validated one (docs/performance.md, "Session 7").
+DEFAULT_RAIL_ITERATIONS_MAX = DEFAULT_RAIL_ITERATIONS
+#: Settling criterion of the iterations beyond rail_iterations: largest change of the rail
+#: motion under any wheel between the last two local solves [m] (lateral, vertical, and roll
+#: times the load height; CouplingOptions.rail_tolerance). 1e-7 m is ~0.15 % of a 25 kN flange
+#: force through the Hertz stiffness 3N/(2 delta) ~ 3.7e8 N/m; 1e-6 m still left 4 one-step
+#: separations and 0.26 Jacobian updates per step on those 290 m (1e-7 m: none, 0.021).
 DEFAULT_RAIL_TOLERANCE = 1.0e-7
 
 #: the implicit rail side in one compiled call (``_coupled_kernel``) where the contact and the
@@ -267,7 +269,8 @@ class CouplingOptions:
         IMPLICIT only: most track steps per engine step; after ``rail_iterations`` the
         iteration goes on while the rail motion under a wheel changes by more than
         ``rail_tolerance`` between the last two. None: ``rail_iterations`` if that is given
-        (a fixed count), else :data:`DEFAULT_RAIL_ITERATIONS_MAX`.
+        (a fixed count), else :data:`DEFAULT_RAIL_ITERATIONS_MAX` (= the fixed default count:
+        no settling iterations unless asked for).
     rail_tolerance : float or None
         Settling criterion of those iterations [m] (see ``rail_iterations_max``). None:
         :data:`DEFAULT_RAIL_TOLERANCE`.
@@ -1196,10 +1199,13 @@ class FlexibleTrackContact:
                        "(implicit rail side; 2 reproduce the dt = 2.5e-5 s flange forces at 1e-4 s)",
              "unconfirmed": False},
             {"key_path": "track.coupling.rail_iterations_max",
-             "value": f"{o.rail_iterations_max_used} while the rail motion under a wheel changes by "
-                      f"more than {o.rail_tolerance_used:g} m",
-             "reason": "further track iterations where the contact point moves over the flange root "
-                       "(docs/performance.md, Session 7)", "unconfirmed": False},
+             "value": (f"{o.rail_iterations_max_used} while the rail motion under a wheel changes by "
+                       f"more than {o.rail_tolerance_used:g} m"
+                       if o.rail_iterations_max_used > o.rail_iterations_used else
+                       f"{o.rail_iterations_max_used} (no settling iterations)"),
+             "reason": "settling iterations where the contact point moves over the flange root: an "
+                       "option, not validated as a default (docs/performance.md, Session 7)",
+             "unconfirmed": False},
             {"key_path": "track.coupling.rail_velocity", "value": o.rail_velocity_used.value,
              "reason": ("the contact's normal damping sees the rail's vertical velocity at the wheel "
                         "(Newmark velocity of the implicit iterations, linearised in the contact "
