@@ -164,8 +164,8 @@ def test_coupling_options_of_the_rail_side():
         CouplingOptions(contact_time=ContactTime.END, rail_side=RailSide.EXPLICIT, rail_iterations=2)
     with pytest.raises(DefinitionError, match="RailSide"):
         CouplingOptions(contact_time=ContactTime.END, rail_side="implicit")
-    # the extra iterations: default range 2..4 with the settling tolerance; an explicit
-    # rail_iterations alone keeps its fixed count; EXPLICIT has one
+    # the settling iterations: off by default (most = least = DEFAULT_RAIL_ITERATIONS), the
+    # settling tolerance; an explicit rail_iterations alone keeps its fixed count; EXPLICIT has one
     assert end.rail_iterations_max_used == DEFAULT_RAIL_ITERATIONS_MAX
     assert end.rail_tolerance_used == DEFAULT_RAIL_TOLERANCE
     assert CouplingOptions(contact_time=ContactTime.END, rail_iterations=3).rail_iterations_max_used == 3

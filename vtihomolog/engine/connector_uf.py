@@ -362,7 +362,8 @@ def _nonzero_triplets(J, out):  # pragma: no cover - compiled
 class _Group:
     """One GenericODE2 force item: a set of joints on a set of bodies (local numbering)."""
 
-    def __init__(self, model, vehicle: Vehicle, joints, counter, owner, slices, jac_counter=None):
+    def __init__(self, model, vehicle: Vehicle, joints, counter, owner, slices, jac_counter=None,
+                 differences: FiniteDifference = FiniteDifference.CENTRAL):
         idx = {b.name: k for k, b in enumerate(vehicle.bodies)}
         try:
             used = sorted({idx[j.body_i] for j in joints} | {idx[j.body_j] for j in joints})
@@ -418,7 +419,7 @@ class _Group:
         self.fgeo, self.igeo = packed_arrays(self.arrays)
         self._jac = np.zeros((n, n))
         self._trip = np.zeros((n * n, 3))
-        self.differences = FiniteDifference.CENTRAL
+        self.differences = FiniteDifference(differences)
         self.nodes = [exu.NodeIndex(b.node) for b in bodies]
 
     @property
@@ -643,14 +644,13 @@ def add_clearance_user_functions(model, vehicle: Vehicle,
         for k, j in enumerate(joints):
             rows = np.flatnonzero(sj == k)
             groups.append(_Group(model, vehicle, [j], counter, owner,
-                                 slice(int(rows[0]), int(rows[-1]) + 1), jac_counter))
+                                 slice(int(rows[0]), int(rows[-1]) + 1), jac_counter, differences))
     else:
         groups = [_Group(model, vehicle, joints, counter, owner, slice(0, owner.arrays.n_slices),
-                         jac_counter)]
+                         jac_counter, differences)]
     mbs = model._mbs
     items = []
     for g in groups:
-        g.differences = differences
         extra = {}
         if jacobian is JacobianMode.COMPILED:
             extra["jacobianUserFunction"] = g.jacobian

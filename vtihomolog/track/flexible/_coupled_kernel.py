@@ -168,7 +168,6 @@ def implicit_rail_side(cs, idx, pos, rot, vel, angvel, rail_packed, s, hint, n_f
             r_prev[0, p] = r[0, p]
             r_prev[1, p] = r[1, p]
             r_prev[2, p] = r[2, p]
-        for p in range(n):
             smp[0, p] = r[1, p]
             smp[1, p] = r[0, p]
             smp[2, p] = r[2, p]
