@@ -63,12 +63,18 @@ def _implicit_step(stepper, mapper, rail, x, gen, kc, r_lin):
     return out, np.einsum("pab,bp->ap", np.asarray(kc, float), r)
 
 
-def test_woodbury_step_equals_the_stiffened_direct_solve(window):
-    """Kernel (Woodbury, per-wheelset blocks) vs scipy spsolve of (K_eff + B^T Kc B) u = rhs."""
+@pytest.mark.parametrize("gamma", [0.5, 0.55])
+def test_woodbury_step_equals_the_stiffened_direct_solve(window, gamma):
+    """Kernel (Woodbury, per-wheelset blocks) vs scipy spsolve of (K_eff + B^T Kc B) u = rhs;
+    average acceleration and the numerically damped rule of the coupled runs (beta = gamma / 2)."""
     rng = np.random.default_rng(1)
+    if gamma != 0.5:
+        window = MovingWindowTrack(load_track_structure("crts_ii"), DT, 30.0, vehicle_length=10.0,
+                                   newmark_beta=gamma / 2.0, newmark_gamma=gamma)
     m = window.model
     xs, rail, gen, kc, r_n, r_nm1, x0 = _random_case(window, rng)
-    ref = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMPY)
+    ref = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMPY,
+                         beta=gamma / 2.0, gamma=gamma)
     ref_map = PointMapper(m, backend=Backend.NUMPY)
     fast = window.stepper
     fast.x[:] = x0
@@ -80,7 +86,8 @@ def test_woodbury_step_equals_the_stiffened_direct_solve(window):
     for a, b in ((fast.x, ref.x), (z1, z2), (o1, o2)):
         assert np.abs(a - b).max() <= 2e-5 * np.abs(b).max()
     # and the correction matters: without the stiffness the step differs by far more
-    plain = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMPY)
+    plain = NewmarkStepper(m.M, m.damping_time_domain(), m.K, DT, backend=Backend.NUMPY,
+                           beta=gamma / 2.0, gamma=gamma)
     plain.x[:] = x0
     o3, _ = _implicit_step(plain, ref_map, rail, xs, gen, np.zeros_like(kc), r_lin)
     assert np.abs(o3 - o2)[:3].max() > 0.1 * np.abs(o2[:3]).max()

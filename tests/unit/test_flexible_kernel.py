@@ -168,14 +168,17 @@ def test_band_solve_matches_splu_on_the_effective_track_matrix():
     assert _rel(A @ x, b) <= 1e-10
 
 
-def test_full_load_vector_step_matches_reference_with_damping(ballasted):
+@pytest.mark.parametrize("gamma", [0.5, 0.55])
+def test_full_load_vector_step_matches_reference_with_damping(ballasted, gamma):
     """``NewmarkStepper.step(f)`` compiled vs reference on a damped track model, 300 steps of a
-    random load history: u to 1e-10, v to 1e-9, a to 1e-8 relative."""
+    random load history: u to 1e-10, v to 1e-9, a to 1e-8 relative; average acceleration and
+    the numerically damped rule of the coupled runs (beta = gamma / 2)."""
     m = ballasted
     C = m.damping_time_domain()
     assert C.nnz > 0
-    s0 = NewmarkStepper(m.M, C, m.K, 1e-4, backend=Backend.NUMPY)
-    s1 = NewmarkStepper(m.M, C, m.K, 1e-4)
+    nm = dict(beta=gamma / 2.0, gamma=gamma)
+    s0 = NewmarkStepper(m.M, C, m.K, 1e-4, backend=Backend.NUMPY, **nm)
+    s1 = NewmarkStepper(m.M, C, m.K, 1e-4, **nm)
     assert s1.backend is Backend.NUMBA and s0.backend is Backend.NUMPY
     rng = np.random.default_rng(5)
     f = rng.normal(size=m.n_dofs) * 1e4

@@ -8,7 +8,7 @@ from vtihomolog.errors import ModelBuildError
 from vtihomolog.track.flexible.assembly import PHI, RW, V, W
 from vtihomolog.track.flexible.loader import load_track_structure
 from vtihomolog.track.flexible.stepper import (NewmarkStepper, PointMapper, RailLoads, _factorise,
-                                               sample, static_solution)
+                                               newmark_spectral_radius, sample, static_solution)
 from vtihomolog.track.flexible.structure import build_track_model
 
 
@@ -26,6 +26,49 @@ def test_newmark_sdof_frequency_error_closed_form():
     assert s.u[0] == pytest.approx(np.cos(300 * wbar * dt), abs=1e-9)
     # and not the exact-frequency solution (the test resolves the period elongation)
     assert abs(np.cos(300 * w * dt) - s.u[0]) > 1e-3
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.55, 0.6])
+@pytest.mark.parametrize("omega_dt", [0.3, 1.0, 3.0])
+def test_newmark_numerical_damping_closed_form(gamma, omega_dt):
+    """Newmark with beta = gamma / 2 on an undamped SDOF: after the first step the displacements
+    obey u_n+1 = 2 A1 u_n - A2 u_n-1 with A1 = 1 - (gamma + 1/2) W^2 / (2 D),
+    A2 = 1 - (gamma - 1/2) W^2 / D, D = 1 + beta W^2, W = omega dt (the invariants of the
+    amplification matrix, Hughes 1987, Sect. 9.1), so a free vibration shrinks by sqrt(A2) per
+    step (newmark_spectral_radius): none at gamma = 1/2, 2 % at gamma = 0.55, W = 1. The
+    recurrence is fitted to the stepper's own displacements; tolerance 1e-9."""
+    beta = gamma / 2.0
+    m, dt = 10.0, 2e-4
+    k = m * (omega_dt / dt) ** 2
+    s = NewmarkStepper(sp.csc_matrix([[m]]), sp.csc_matrix([[0.0]]), sp.csc_matrix([[k]]), dt,
+                       beta=beta, gamma=gamma)
+    s.set_state(np.array([1.0]))
+    s.initial_acceleration(np.zeros(1))
+    u = [s.u[0]]
+    for _ in range(40):
+        s.step(np.zeros(1))
+        u.append(s.u[0])
+    u = np.array(u)
+    X = np.column_stack([u[2:-1], -u[1:-2]])
+    (two_a1, a2), *_ = np.linalg.lstsq(X, u[3:], rcond=None)
+    D = 1.0 + beta * omega_dt ** 2
+    assert two_a1 == pytest.approx(2.0 - (gamma + 0.5) * omega_dt ** 2 / D, rel=1e-9, abs=1e-12)
+    assert a2 == pytest.approx(1.0 - (gamma - 0.5) * omega_dt ** 2 / D, rel=1e-9, abs=1e-12)
+    rho = float(newmark_spectral_radius(omega_dt, beta, gamma))
+    assert rho == pytest.approx(np.sqrt(a2), rel=1e-9)
+    if gamma > 0.5:
+        assert rho < 1.0 - 1e-3
+
+
+def test_newmark_spectral_radius_limits():
+    """Average acceleration: radius 1 at every W; beta = gamma / 2 > 1/4: below 1, with the
+    small-W damping ratio (gamma - 1/2) W / 2 (radius ~ exp(-xi W); Hughes 1987, Sect. 9.1)."""
+    W = np.array([1e-3, 0.1, 1.0, 10.0, 1e3])
+    np.testing.assert_allclose(newmark_spectral_radius(W), 1.0, rtol=0, atol=1e-12)
+    r = newmark_spectral_radius(W, 0.275, 0.55)
+    assert np.all(r < 1.0) and np.all(r > 0.9)
+    xi = -np.log(float(newmark_spectral_radius(0.01, 0.275, 0.55))) / 0.01
+    assert xi == pytest.approx(0.05 * 0.01 / 2.0, rel=1e-3)
 
 
 def test_newmark_static_limit_and_damped_decay():

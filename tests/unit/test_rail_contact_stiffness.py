@@ -23,7 +23,7 @@ import pytest
 from conftest import REPO_ROOT
 from vtihomolog.definitions import load_vehicle
 from vtihomolog.errors import DefinitionError
-from vtihomolog.track.flexible.coupling import (DEFAULT_RAIL_ITERATIONS,
+from vtihomolog.track.flexible.coupling import (DEFAULT_NEWMARK_GAMMA, DEFAULT_RAIL_ITERATIONS,
                                                 DEFAULT_RAIL_ITERATIONS_MAX,
                                                 DEFAULT_RAIL_TOLERANCE, GRID_TOLERANCE, ContactTime,
                                                 CouplingOptions, RailSide, RailVelocity, grid_cell)
@@ -186,6 +186,14 @@ def test_coupling_options_of_the_rail_side():
         CouplingOptions(rail_velocity=RailVelocity.VERTICAL)
     with pytest.raises(DefinitionError, match="RailVelocity"):
         CouplingOptions(contact_time=ContactTime.END, rail_velocity="vertical")
+    # the track's Newmark rule: beta = gamma / 2, gamma from DEFAULT_NEWMARK_GAMMA
+    assert end.newmark_gamma_used == DEFAULT_NEWMARK_GAMMA
+    assert end.newmark_beta_used == DEFAULT_NEWMARK_GAMMA / 2
+    avg = CouplingOptions(contact_time=ContactTime.END, newmark_gamma=0.5)
+    assert (avg.newmark_beta_used, avg.newmark_gamma_used) == (0.25, 0.5)
+    for bad in (0.49, 1.2, float("nan"), "0.55", True):
+        with pytest.raises(DefinitionError, match="newmark_gamma"):
+            CouplingOptions(contact_time=ContactTime.END, newmark_gamma=bad)
 
 
 def test_grid_cell_counts_each_dt_interval_once():

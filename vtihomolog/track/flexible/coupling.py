@@ -57,13 +57,15 @@ import numpy as np
 from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import DefinitionError, ModelBuildError
 from vtihomolog.track.flexible.assembly import BZ, W as _W_COMP
-from vtihomolog.track.flexible.stepper import Backend, RailLoads, generalised_loads
+from vtihomolog.track.flexible.stepper import (Backend, RailLoads, generalised_loads,
+                                               newmark_spectral_radius)
 from vtihomolog.track.flexible.window import (BACKLOG_TOLERANCE, DEFAULT_ABSORBING_ALPHA,
                                               DEFAULT_ABSORBING_LENGTH, DEFAULT_FRONT_LENGTH,
                                               DEFAULT_REAR_LENGTH, MovingWindowTrack)
 
 __all__ = ["FlexibleTrackContact", "CouplingOptions", "ContactTime", "RailSide", "flexible_contact_for",
-           "GAUGE_DEPTH", "GRID_TOLERANCE", "DEFAULT_RAIL_ITERATIONS", "grid_cell", "grid_step"]
+           "GAUGE_DEPTH", "GRID_TOLERANCE", "DEFAULT_RAIL_ITERATIONS", "DEFAULT_NEWMARK_GAMMA",
+           "grid_cell", "grid_step"]
 
 #: Depth of the gauge point below the rail top for the dynamic gauge widening [m] (EN 13848-1).
 GAUGE_DEPTH = 0.014
@@ -86,8 +88,9 @@ DEFAULT_RAIL_ITERATIONS = 2
 #: to 1e-7 m) removed the flange-root chatter of the detailed LRV on the first 290 m of the
 #: whole-line 40 km/h run (0 instead of 164 one-step separations, 0.021 instead of 0.63 Jacobian
 #: updates per step) but not on the whole line (s = 560-640 m: 1217 zero-contact samples
-#: against 0 with two fixed solves); the chatter is not understood, so the default stays the
-#: validated one (docs/performance.md, "Session 7").
+#: against 0 with two fixed solves), so the default stays the validated one (docs/performance.md,
+#: "Session 7"). The chatter was the rail's undamped roll under the flange contact; the track
+#: step's numerical damping (DEFAULT_NEWMARK_GAMMA) removes it without more solves.
 DEFAULT_RAIL_ITERATIONS_MAX = DEFAULT_RAIL_ITERATIONS
 #: Settling criterion of the iterations beyond rail_iterations: largest change of the rail
 #: motion under any wheel between the last two local solves [m] (lateral, vertical, and roll
@@ -95,6 +98,18 @@ DEFAULT_RAIL_ITERATIONS_MAX = DEFAULT_RAIL_ITERATIONS
 #: force through the Hertz stiffness 3N/(2 delta) ~ 3.7e8 N/m; 1e-6 m still left 4 one-step
 #: separations and 0.26 Jacobian updates per step on those 290 m (1e-7 m: none, 0.021).
 DEFAULT_RAIL_TOLERANCE = 1.0e-7
+
+#: Newmark gamma of the coupled track step (CouplingOptions.newmark_gamma), with beta = gamma / 2
+#: (unconditionally stable; the rail's Newmark velocity update needs gamma = 2 beta). The
+#: average-acceleration rule (0.5) leaves the rail's roll under a flange-root contact undamped:
+#: the rail's torsion with the Hertz spring at the head (~1 kHz, omega dt ~ 1 at 2e-4 s) rang at
+#: +-1 mrad from step to step, the contact point moved over the flange root with it and the
+#: leading outer wheels lost contact for single steps (164 times on the first 290 m of the
+#: study's 40 km/h run at dt = 2e-4 s, 7631 at 1e-4 s: not converged), with 0.6 Jacobian updates
+#: per step of the vehicle. 0.55 damps that band by 2 % per step (spectral radius 0.980 at
+#: omega dt = 1) and leaves a 100 Hz motion at 2e-4 s a damping ratio of ~0.3 %
+#: (stepper.newmark_spectral_radius); docs/performance.md, "Session 8".
+DEFAULT_NEWMARK_GAMMA = 0.55
 
 #: the implicit rail side in one compiled call (``_coupled_kernel``) where the contact and the
 #: track are compiled; False runs the same operations as Python calls (the reference path of
@@ -278,6 +293,11 @@ class CouplingOptions:
         IMPLICIT only: rail velocities given to the contact (:class:`RailVelocity`). None:
         VERTICAL for IMPLICIT, NONE otherwise (EXPLICIT uses ``rail_velocity_cutoff``).
         Resolved in :attr:`rail_velocity_used`.
+    newmark_gamma : float or None
+        Newmark gamma of the track step, 0.5 <= gamma <= 1, with beta = gamma / 2 [-]
+        (0.5: average acceleration, no numerical damping; larger: damping around
+        ``omega dt ~ 1``, see :func:`~vtihomolog.track.flexible.stepper.newmark_spectral_radius`).
+        None: :data:`DEFAULT_NEWMARK_GAMMA`. Resolved in :attr:`newmark_gamma_used`.
     """
 
     rear_length: float = DEFAULT_REAR_LENGTH
@@ -300,6 +320,17 @@ class CouplingOptions:
     rail_velocity: RailVelocity | None = None
     rail_iterations_max: int | None = None
     rail_tolerance: float | None = None
+    newmark_gamma: float | None = None
+
+    @property
+    def newmark_gamma_used(self) -> float:
+        """``newmark_gamma``, or :data:`DEFAULT_NEWMARK_GAMMA` when None [-]."""
+        return float(DEFAULT_NEWMARK_GAMMA if self.newmark_gamma is None else self.newmark_gamma)
+
+    @property
+    def newmark_beta_used(self) -> float:
+        """Newmark beta of the track step, ``newmark_gamma_used / 2`` [-]."""
+        return 0.5 * self.newmark_gamma_used
 
     @property
     def rail_velocity_used(self) -> RailVelocity:
@@ -359,6 +390,10 @@ class CouplingOptions:
         tol = self.rail_tolerance
         if tol is not None and not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol >= 0.0):
             raise DefinitionError(f"CouplingOptions.rail_tolerance must be >= 0 m, got {tol!r}")
+        g = self.newmark_gamma
+        if g is not None and not (isinstance(g, (int, float)) and not isinstance(g, bool)
+                                  and 0.5 <= g <= 1.0):
+            raise DefinitionError(f"CouplingOptions.newmark_gamma must be a number in [0.5, 1], got {g!r}")
         if self.rail_velocity is not None and not isinstance(self.rail_velocity, RailVelocity):
             raise DefinitionError(f"CouplingOptions.rail_velocity must be a RailVelocity, got {self.rail_velocity!r}")
         if self.rail_velocity_used is RailVelocity.VERTICAL and self.rail_side_used is not RailSide.IMPLICIT:
@@ -1216,6 +1251,16 @@ class FlexibleTrackContact:
                         + ("" if o.rail_velocity_cutoff == 0.0 else
                            f" (rail velocities low-pass filtered at {o.rail_velocity_cutoff:g} Hz)")),
              "unconfirmed": False},
+            {"key_path": "track.coupling.newmark_gamma",
+             "value": f"gamma {tr.stepper.gamma:g}, beta {tr.stepper.beta:g}",
+             "reason": ("numerical damping of the track step around omega dt ~ 1 (spectral radius "
+                        f"{float(newmark_spectral_radius(1.0, tr.stepper.beta, tr.stepper.gamma)):.3f}"
+                        " per step there): the rail's roll under a flange-root contact rang "
+                        "undamped with the average-acceleration rule and made one-step contact "
+                        "losses (docs/performance.md, Session 8); first-order accurate"
+                        if tr.stepper.gamma > 0.5 else
+                        "average acceleration: no numerical damping, second-order accurate"),
+             "unconfirmed": False},
             {"key_path": "track.coupling.substeps", "value": str(o.substeps),
              "reason": "track advanced every n-th vehicle step with averaged loads", "unconfirmed": False},
             {"key_path": "track.coupling.load_height", "value": f"{self.h:g} m above the torsion centre",
@@ -1250,7 +1295,10 @@ class FlexibleTrackContact:
                 "rail_velocity": o.rail_velocity_used.value,
                 "retried_steps": int(self.retried_steps),
                 "off_grid_calls": int(self.off_grid_calls),
-                "integrator": "Newmark average acceleration (beta 1/4, gamma 1/2)",
+                "integrator": (f"Newmark (beta {tr.stepper.beta:g}, gamma {tr.stepper.gamma:g})"
+                               + (" average acceleration" if tr.stepper.gamma == 0.5
+                                  and tr.stepper.beta == 0.25 else "")),
+                "newmark_beta": float(tr.stepper.beta), "newmark_gamma": float(tr.stepper.gamma),
                 "track_backend": tr.stepper.backend.value,
                 "assumptions": assumptions}
 
@@ -1304,5 +1352,7 @@ def flexible_contact_for(vehicle, track, structure, irregularities=None, setting
                             rear_length=options.rear_length, front_length=options.front_length,
                             vehicle_length=float(s.max() - s.min()), lateral=options.lateral,
                             absorbing_length=options.absorbing_length,
-                            absorbing_alpha=options.absorbing_alpha, backend=options.track_backend)
+                            absorbing_alpha=options.absorbing_alpha, backend=options.track_backend,
+                            newmark_beta=options.newmark_beta_used,
+                            newmark_gamma=options.newmark_gamma_used)
     return FlexibleTrackContact(contact, win, dt, options)

@@ -14,10 +14,18 @@ Two backends do the same per-step work (:class:`Backend`): ``NUMPY`` is the nump
 :mod:`vtihomolog.track.flexible._kernel` (one call per step for loads + step + sampling). Both
 agree to round-off (tests/unit/test_flexible_kernel.py).
 
+Other members of the family with ``β = γ/2`` and ``γ > 1/2`` stay unconditionally stable and
+damp the motion numerically in the band ``ω dt ≈ 1``, first-order accurate
+(:func:`newmark_spectral_radius`); the coupled runs use them to damp the rail's roll under a
+flange contact (:data:`vtihomolog.track.flexible.coupling.DEFAULT_NEWMARK_GAMMA`).
+
 References
 ----------
 [1] Newmark N.M. (1959) A method of computation for structural dynamics. J. Eng. Mech. Div. ASCE
     85(EM3), 67–94 (Eqs. 4–5; average acceleration β = 1/4, γ = 1/2).
+[2] Hughes T.J.R. (1987) The Finite Element Method: Linear Static and Dynamic Finite Element
+    Analysis. Prentice-Hall, Sect. 9.1 (amplification matrix of the Newmark method, its
+    invariants and spectral radius; equation numbers not checked).
 """
 from __future__ import annotations
 
@@ -325,6 +333,42 @@ class PointMapper:
         return out
 
 
+def newmark_spectral_radius(omega_dt, beta: float = 0.25, gamma: float = 0.5):
+    """Spectral radius of the Newmark amplification matrix of an undamped oscillator [-].
+
+    Parameters
+    ----------
+    omega_dt : array_like
+        Natural circular frequency times the time step, ``ω dt`` [-].
+    beta, gamma : float
+        Newmark parameters [-].
+
+    Returns
+    -------
+    ndarray
+        Largest modulus of the roots of ``λ² - 2 A1 λ + A2 = 0`` with
+        ``A1 = 1 - (γ + 1/2) Ω² / (2 D)``, ``A2 = 1 - (γ - 1/2) Ω² / D``, ``D = 1 + β Ω²``,
+        ``Ω = ω dt`` [-]: the factor by which a free vibration's amplitude shrinks per step
+        (1: no numerical damping).
+
+    Notes
+    -----
+    The amplification matrix of the Newmark method for ``M a + K u = 0`` and its invariants,
+    Sect. 9.1 of [2] (ξ = 0). With ``β = γ/2`` the complex roots have modulus ``sqrt(A2)``,
+    i.e. ``1 - (γ - 1/2) Ω² / (2 (1 + β Ω²))`` to first order: no damping at
+    ``γ = 1/2`` (average acceleration), a damping ratio of about ``(γ - 1/2) Ω / 2`` at small
+    ``Ω``.
+    """
+    W2 = np.square(np.asarray(omega_dt, float))
+    D = 1.0 + beta * W2
+    A1 = 1.0 - (gamma + 0.5) * W2 / (2.0 * D)
+    A2 = 1.0 - (gamma - 0.5) * W2 / D
+    disc = A1 * A1 - A2
+    sq = np.sqrt(np.abs(disc))
+    real = np.maximum(np.abs(A1 + sq), np.abs(A1 - sq))
+    return np.where(disc < 0.0, np.sqrt(np.abs(A2)), real)
+
+
 class _Banded:
     """Banded Cholesky factor of a reverse Cuthill–McKee-reordered SPD matrix."""
 
@@ -372,7 +416,7 @@ def _factorise(A, any_bandwidth: bool = False):
 
 
 class NewmarkStepper:
-    """Average-acceleration Newmark integration of ``M a + C v + K u = f(t)``.
+    """Newmark integration of ``M a + C v + K u = f(t)`` (average acceleration by default).
 
     Parameters
     ----------

@@ -96,6 +96,9 @@ class MovingWindowTrack:
     backend : Backend
         Implementation of the step, loads and sampling (``NUMBA`` default, ``NUMPY`` reference;
         see :class:`~vtihomolog.track.flexible.stepper.NewmarkStepper`).
+    newmark_beta, newmark_gamma : float
+        Newmark parameters of the track step [-] (default 1/4, 1/2: average acceleration;
+        see :func:`~vtihomolog.track.flexible.stepper.newmark_spectral_radius`).
 
     Notes
     -----
@@ -108,7 +111,8 @@ class MovingWindowTrack:
     def __init__(self, structure: TrackStructure, dt: float, start_position: float = 0.0, *,
                  rear_length: float = DEFAULT_REAR_LENGTH, front_length: float = DEFAULT_FRONT_LENGTH,
                  vehicle_length: float = 0.0, lateral: bool = True, absorbing_length: float = DEFAULT_ABSORBING_LENGTH,
-                 absorbing_alpha: float = DEFAULT_ABSORBING_ALPHA, backend: Backend = Backend.NUMBA):
+                 absorbing_alpha: float = DEFAULT_ABSORBING_ALPHA, backend: Backend = Backend.NUMBA,
+                 newmark_beta: float = 0.25, newmark_gamma: float = 0.5):
         Lc = structure.cell_length
         if rear_length <= absorbing_length or front_length <= absorbing_length or vehicle_length < 0:
             raise ModelBuildError("rear and front lengths must exceed the absorbing length, and the "
@@ -120,7 +124,8 @@ class MovingWindowTrack:
         self.model = build_track_model(structure, n_rear + n_front, lateral=lateral,
                                        absorbing_length=absorbing_length, absorbing_alpha=absorbing_alpha)
         m = self.model
-        self.stepper = NewmarkStepper(m.M, m.damping_time_domain(), m.K, dt, backend=backend)
+        self.stepper = NewmarkStepper(m.M, m.damping_time_domain(), m.K, dt, beta=newmark_beta,
+                                      gamma=newmark_gamma, backend=backend)
         self.mapper = PointMapper(m, backend=backend)
         self.backend = backend
         self.anchor = n_rear * Lc              # window abscissa of the vehicle reference
