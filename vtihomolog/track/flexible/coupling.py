@@ -89,8 +89,9 @@ DEFAULT_RAIL_ITERATIONS = 2
 #: whole-line 40 km/h run (0 instead of 164 one-step separations, 0.021 instead of 0.63 Jacobian
 #: updates per step) but not on the whole line (s = 560-640 m: 1217 zero-contact samples
 #: against 0 with two fixed solves), so the default stays the validated one (docs/performance.md,
-#: "Session 7"). The chatter was the rail's undamped roll under the flange contact; the track
-#: step's numerical damping (DEFAULT_NEWMARK_GAMMA) removes it without more solves.
+#: "Session 7"). The chatter was a self-excited oscillation of the rail's roll under the flange
+#: contact; the track step's numerical damping (DEFAULT_NEWMARK_GAMMA) removes it without more
+#: solves.
 DEFAULT_RAIL_ITERATIONS_MAX = DEFAULT_RAIL_ITERATIONS
 #: Settling criterion of the iterations beyond rail_iterations: largest change of the rail
 #: motion under any wheel between the last two local solves [m] (lateral, vertical, and roll
@@ -100,15 +101,16 @@ DEFAULT_RAIL_ITERATIONS_MAX = DEFAULT_RAIL_ITERATIONS
 DEFAULT_RAIL_TOLERANCE = 1.0e-7
 
 #: Newmark gamma of the coupled track step (CouplingOptions.newmark_gamma), with beta = gamma / 2
-#: (unconditionally stable; the rail's Newmark velocity update needs gamma = 2 beta). The
-#: average-acceleration rule (0.5) leaves the rail's roll under a flange-root contact undamped:
-#: the rail's torsion with the Hertz spring at the head (~1 kHz, omega dt ~ 1 at 2e-4 s) rang at
-#: +-1 mrad from step to step, the contact point moved over the flange root with it and the
-#: leading outer wheels lost contact for single steps (164 times on the first 290 m of the
-#: study's 40 km/h run at dt = 2e-4 s, 7631 at 1e-4 s: not converged), with 0.6 Jacobian updates
-#: per step of the vehicle. 0.55 damps that band by 2 % per step (spectral radius 0.980 at
-#: omega dt = 1) and leaves a 100 Hz motion at 2e-4 s a damping ratio of ~0.3 %
-#: (stepper.newmark_spectral_radius); docs/performance.md, "Session 8".
+#: (unconditionally stable; the rail's Newmark velocity update needs gamma = 2 beta). With the
+#: average-acceleration rule (0.5), which adds no damping at any omega dt, the rail's roll under
+#: a flange-root contact (roll modes from ~680 Hz, omega dt 1-3 at 2e-4 s, 4-14 % pad damping)
+#: oscillated self-excited at ~2 kHz (estimated) by +-1 mrad from step to step; the contact
+#: point moved over the flange root with it and the leading outer wheels lost contact for single
+#: steps (164 times on the first 290 m of the study's 40 km/h run at dt = 2e-4 s, 7631 at 1e-4 s:
+#: more as the step shrinks), with 0.6 Jacobian updates per step of the vehicle. 0.55 (spectral
+#: radius 0.980 at omega dt = 1, stepper.newmark_spectral_radius) removes it at 2e-4, 1e-4 and
+#: 5e-5 s and leaves a 100 Hz motion at 2e-4 s a damping ratio of ~0.3 %; docs/performance.md,
+#: "Session 8".
 DEFAULT_NEWMARK_GAMMA = 0.55
 
 #: the implicit rail side in one compiled call (``_coupled_kernel``) where the contact and the
@@ -1255,9 +1257,9 @@ class FlexibleTrackContact:
              "value": f"gamma {tr.stepper.gamma:g}, beta {tr.stepper.beta:g}",
              "reason": ("numerical damping of the track step around omega dt ~ 1 (spectral radius "
                         f"{float(newmark_spectral_radius(1.0, tr.stepper.beta, tr.stepper.gamma)):.3f}"
-                        " per step there): the rail's roll under a flange-root contact rang "
-                        "undamped with the average-acceleration rule and made one-step contact "
-                        "losses (docs/performance.md, Session 8); first-order accurate"
+                        " per step there): the rail's roll under a flange-root contact oscillated "
+                        "self-excited with the average-acceleration rule and made one-step "
+                        "contact losses (docs/performance.md, Session 8); first-order accurate"
                         if tr.stepper.gamma > 0.5 else
                         "average acceleration: no numerical damping, second-order accurate"),
              "unconfirmed": False},
