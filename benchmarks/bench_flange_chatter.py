@@ -10,7 +10,8 @@ Runs the vehicle ``lrv_magalhaes2016`` (variant) as the seed-003 study's 40 km/h
 R 300 m curve begins at s ~ 196 m) once per Newmark gamma of the coupled track step
 (``CouplingOptions.newmark_gamma``, beta = gamma / 2), and prints for each: the **one-step
 separations** (coupled steps whose contact evaluation finds no contact at a wheel that had one
-the step before: the flange-root chatter of docs/performance.md "Session 7" and "Session 8"),
+the step before, ``flexible_track.contact_separations`` of the run metadata: the flange-root
+chatter of docs/performance.md "Session 7" and "Session 8"),
 the zero-contact samples of the recorded signals, the engine's Newton iterations and Jacobian
 updates per step, retried and halved steps, and the CPU time of the run. The first gamma is the
 baseline measured in the same invocation (0.5: average acceleration, the rule before
@@ -22,49 +23,28 @@ import argparse
 import dataclasses
 import time
 
-import numpy as np
-
 #: start of the study's runs: the vehicle reference one wheelbase plus 1 m from the track start
 STUDY_START = 12.455555555555556
 
 
 def run_once(variant, gamma, distance, dt, speed_kmh):
-    from vtihomolog.contact.wheel_rail import _C
     from vtihomolog.simulate import run_case
     from vtihomolog.track.flexible import coupling
     from vtihomolog.track.track_loader import load_track
 
-    separations = []
-    previous = {}
-    original = coupling.FlexibleTrackContact.compute
-
-    def counting(self, t, state):
-        out = original(self, t, state)
-        touching = self.contact._pt[..., _C["in_contact"]].sum(axis=2) > 0
-        before = previous.get("touching")
-        if before is not None and before.shape == touching.shape:
-            separations.extend((float(t), int(i), int(s)) for i, s in np.argwhere(before & ~touching))
-        previous["touching"] = touching
-        return out
-
-    coupling.FlexibleTrackContact.compute = counting
-    try:
-        tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
-        options = coupling.CouplingOptions(contact_time=coupling.ContactTime.END,
-                                           newmark_gamma=gamma)
-        c0 = time.process_time()
-        res = run_case("lrv_magalhaes2016", tr, speed_kmh / 3.6, variant, None, dt=dt,
-                       start=STUDY_START, distance=distance, settle_time=0.5,
-                       track_coupling=options)
-        cpu = time.process_time() - c0
-    finally:
-        coupling.FlexibleTrackContact.compute = original
+    tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")
+    options = coupling.CouplingOptions(contact_time=coupling.ContactTime.END, newmark_gamma=gamma)
+    c0 = time.process_time()
+    res = run_case("lrv_magalhaes2016", tr, speed_kmh / 3.6, variant, None, dt=dt,
+                   start=STUDY_START, distance=distance, settle_time=0.5, track_coupling=options)
+    cpu = time.process_time() - c0
     sig = res.to_pandas()
     n_cols = [c for c in sig.columns if c.endswith(".contact [-]")]
     zero = int((sig[n_cols].to_numpy() == 0).sum()) if n_cols else -1
     s = res.solver
     steps = max(int(s.get("steps") or 0), 1)
-    return {"gamma": gamma, "success": res.success, "separations": len(separations),
+    return {"gamma": gamma, "success": res.success,
+            "separations": res.metadata["flexible_track"]["contact_separations"],
             "zero_contact_samples": zero, "newton/step": s["newton_iterations"] / steps,
             "jacobian/step": s["jacobian_updates"] / steps, "retried": s.get("retried_steps"),
             "halved": s.get("halved_steps"), "cpu [s]": cpu,

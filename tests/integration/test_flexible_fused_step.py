@@ -67,8 +67,10 @@ def test_fused_step_equals_the_python_chain(variant, settling, monkeypatch):
         assert 2.0 < sa <= 4.0
     else:
         assert sa == pytest.approx(2.0, abs=0.05)       # two per step (retried attempts too)
-    # the track's Newmark rule of the coupled runs, recorded (beta = gamma / 2)
+    # the track's Newmark rule of the coupled runs, recorded (beta = gamma / 2), and the
+    # one-step separations counted alike
     meta = fused.metadata["flexible_track"]
+    assert meta["contact_separations"] == chain.metadata["flexible_track"]["contact_separations"]
     assert (meta["newmark_gamma"], meta["newmark_beta"]) == (coupling.DEFAULT_NEWMARK_GAMMA,
                                                              coupling.DEFAULT_NEWMARK_GAMMA / 2)
     # the flange stretch: flange contact happened (what makes the comparison worth something)

@@ -54,6 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from vtihomolog.contact.wheel_rail import PT_COLUMNS
 from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import DefinitionError, ModelBuildError
 from vtihomolog.track.flexible.assembly import BZ, W as _W_COMP
@@ -66,6 +67,9 @@ from vtihomolog.track.flexible.window import (BACKLOG_TOLERANCE, DEFAULT_ABSORBI
 __all__ = ["FlexibleTrackContact", "CouplingOptions", "ContactTime", "RailSide", "flexible_contact_for",
            "GAUGE_DEPTH", "GRID_TOLERANCE", "DEFAULT_RAIL_ITERATIONS", "DEFAULT_NEWMARK_GAMMA",
            "grid_cell", "grid_step"]
+
+#: column of the contact's per-point work array that flags a point in contact
+_IN_CONTACT = PT_COLUMNS.index("in_contact")
 
 #: Depth of the gauge point below the rail top for the dynamic gauge widening [m] (EN 13848-1).
 GAUGE_DEPTH = 0.014
@@ -522,6 +526,11 @@ class FlexibleTrackContact:
         self.off_grid_calls = 0
         #: local solves of the implicit rail side, retried attempts included (metadata: per step)
         self.rail_solves = 0
+        #: wheels in contact at one track step and without contact at the next (retried
+        #: attempts not counted): the one-step separations of a chattering flange-root contact
+        #: (docs/performance.md, Sessions 7 and 8); a lift-off counts once when it starts
+        self.contact_separations = 0
+        self._touching = None       # (W, 2) bool: wheels in contact at the last track step
 
     # ------------------------------------------------------------------ set-up
     def _support_dofs(self):
@@ -693,6 +702,8 @@ class FlexibleTrackContact:
         self._step_time = -1.0
         self._snapshot = None
         self._vel_filt = None
+        self.contact_separations = 0
+        self._touching = None
         c.rail_state = self._rail_state()
         c.reset()
         self._r_lin[:] = self._smp[[1, 0, 2]]   # rail motion (v, w, phi) under the wheels at rest
@@ -806,11 +817,18 @@ class FlexibleTrackContact:
             force, torque = self._compute_start(t, state)
         calls = self._calls
         o = self.options
+        self._count_separations()
         if calls % o.pad_every == 0:
             self._record_pads(t)
         if o.history_every and calls % o.history_every == 0:
             self._record_history(t)
         return force, torque
+
+    def _count_separations(self):
+        in_contact = self.contact._pt[..., _IN_CONTACT].sum(axis=2) > 0.5
+        if self._touching is not None:
+            self.contact_separations += int(np.count_nonzero(self._touching & ~in_contact))
+        self._touching = in_contact
 
     def _save(self):
         tr = self.track
@@ -819,14 +837,16 @@ class FlexibleTrackContact:
                 self._s_prev.copy(), self._x_next.copy(), self._calls, self._f_prev, self._last,
                 None if self._vel_filt is None else self._vel_filt.copy(),
                 self._acc_fy.copy(), self._acc_fz.copy(), self._acc_e.copy(), self._acc_n,
-                len(self._history.t), len(self._pad_series.t), len(self._probe_series.t))
+                len(self._history.t), len(self._pad_series.t), len(self._probe_series.t),
+                self.contact_separations, self._touching)
         # _kc and _r_lin are not state: every implicit step sets them from its first evaluation
 
     def _restore(self, snap):
         tr = self.track
         st = tr.stepper
         (x, st.time, tr.origin, tr.n_shifts, last_loads, s_prev, x_next, self._calls, self._f_prev,
-         self._last, vel, afy, afz, ae, self._acc_n, nh, nps, npr) = snap
+         self._last, vel, afy, afz, ae, self._acc_n, nh, nps, npr, self.contact_separations,
+         self._touching) = snap
         st.x[:] = x
         if last_loads is not None:
             tr._last_loads = last_loads
@@ -1296,6 +1316,7 @@ class FlexibleTrackContact:
                                          else None),
                 "rail_velocity": o.rail_velocity_used.value,
                 "retried_steps": int(self.retried_steps),
+                "contact_separations": int(self.contact_separations),
                 "off_grid_calls": int(self.off_grid_calls),
                 "integrator": (f"Newmark (beta {tr.stepper.beta:g}, gamma {tr.stepper.gamma:g})"
                                + (" average acceleration" if tr.stepper.gamma == 0.5
