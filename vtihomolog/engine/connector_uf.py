@@ -363,7 +363,7 @@ class _Group:
     """One GenericODE2 force item: a set of joints on a set of bodies (local numbering)."""
 
     def __init__(self, model, vehicle: Vehicle, joints, counter, owner, slices, jac_counter=None,
-                 differences: FiniteDifference = FiniteDifference.CENTRAL):
+                 differences: FiniteDifference = DEFAULT_DIFFERENCES):
         idx = {b.name: k for k, b in enumerate(vehicle.bodies)}
         try:
             used = sorted({idx[j.body_i] for j in joints} | {idx[j.body_j] for j in joints})

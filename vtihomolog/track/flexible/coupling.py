@@ -825,6 +825,8 @@ class FlexibleTrackContact:
         return force, torque
 
     def _count_separations(self):
+        """Add the wheels that lost their contact since the last track step (``_pt`` of the
+        contact's final evaluation of this step) to :attr:`contact_separations`."""
         in_contact = self.contact._pt[..., _IN_CONTACT].sum(axis=2) > 0.5
         if self._touching is not None:
             self.contact_separations += int(np.count_nonzero(self._touching & ~in_contact))
