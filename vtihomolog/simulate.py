@@ -63,7 +63,10 @@ middle lies in ``[t_k - T/2, t_k + T/2)``. This is an anti-aliasing filter (box 
 ``|H| = |sinc(f T)|``: 0.98 at 20 Hz, <= 0.11 at 180-220 Hz for T = 5 ms): instantaneous
 200 Hz samples fold the wheelset-on-Hertz-spring resonance (100-250 Hz) below 20 Hz, where
 the EN 14363 20 Hz low-pass cannot remove it, and made the filtered Q depend on dt
-(docs/performance.md section 4).
+(docs/performance.md section 4). The samples are taken on the time-step grid, so the output
+period must be a whole number of steps (:func:`~vtihomolog.definitions.sampling.steps_per_output`,
+checked by :class:`RunSettings` before anything is simulated): 5 ms is 20 steps of 2.5e-4 s,
+but 16.7 steps of 3e-4 s, whose samples would not be evenly spaced.
 
 Retried engine steps: the engine retries a step whose Newton iteration fails from the same state
 with half the step and calls the providers again for every attempt. One
@@ -94,6 +97,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from vtihomolog.definitions.sampling import DEFAULT_OUTPUT_RATE, steps_per_output
 from vtihomolog.definitions.track import IrregularitySource, Track
 from vtihomolog.definitions.vehicle import BodyKind, Vehicle
 from vtihomolog.errors import (DefinitionError, ModelBuildError, SimulationStopped, StopInfo,
@@ -168,7 +172,7 @@ class RunSettings:
     """
 
     dt: float = 1e-4
-    output_rate: float = 200.0
+    output_rate: float = DEFAULT_OUTPUT_RATE
     settle_time: float = DEFAULT_SETTLE_TIME
     spectral_radius: float = 0.8
     checkpoint_interval: float = 120.0
@@ -192,8 +196,7 @@ class RunSettings:
             raise DefinitionError(f"dt must be > 0 s, got {self.dt!r}")
         if not self.output_rate >= 200.0:
             raise DefinitionError(f"output_rate must be >= 200 Hz (EN 14363), got {self.output_rate!r}")
-        if not self.output_rate * self.dt <= 1.0:
-            raise DefinitionError(f"output period 1/{self.output_rate:g} Hz is shorter than dt = {self.dt:g} s")
+        steps_per_output(self.dt, self.output_rate)   # a whole number of steps per sample
         if not self.settle_time >= 0:
             raise DefinitionError(f"settle_time must be >= 0 s, got {self.settle_time!r}")
 
@@ -1826,7 +1829,7 @@ def place_on_rails(contact, vehicle, track, s_origin, speed, lateral_offset, fra
 
 def prepare_case(vehicle, track, speed: float, variant: str | None = None, *,
                  duration: float | None = None, distance: float | None = None,
-                 dt: float = 1e-4, output_rate: float = 200.0, contact=None,
+                 dt: float = 1e-4, output_rate: float = DEFAULT_OUTPUT_RATE, contact=None,
                  seed: int | None = None, settle_time: float = DEFAULT_SETTLE_TIME,
                  start: float | None = None, initial_lateral_offset: float = 0.0,
                  checkpoint_interval: float = 120.0, spectral_radius: float = 0.8,
@@ -1947,7 +1950,7 @@ def prepare_case(vehicle, track, speed: float, variant: str | None = None, *,
 
 def run_case(vehicle, track, speed: float, variant: str | None = None, out_dir=None, *,
              duration: float | None = None, distance: float | None = None, dt: float = 1e-4,
-             output_rate: float = 200.0, contact=None, seed: int | None = None,
+             output_rate: float = DEFAULT_OUTPUT_RATE, contact=None, seed: int | None = None,
              settle_time: float = DEFAULT_SETTLE_TIME, start: float | None = None,
              initial_lateral_offset: float = 0.0, irregularities=None,
              extra_providers: Sequence = (), progress: Callable | None = None,

@@ -29,6 +29,11 @@ def test_heading_beyond_80_degrees_is_refused():
     (dict(speed=10.0, distance=10.0, duration=1.0), "not both"),
     (dict(speed=10.0, start=0.5), "before the track start"),
     (dict(speed=10.0, output_rate=100.0), "200 Hz"),
+    # 5 ms / 0.3 ms = 16.7 steps: samples not evenly spaced (the campaign of session 9 found
+    # it only when the assessment refused the runs' time axes)
+    (dict(speed=10.0, dt=3e-4), "not a whole number"),
+    (dict(speed=10.0, dt=1e-4, output_rate=300.0), "not a whole number"),
+    (dict(speed=10.0, dt=0.01), "shorter than the time step"),
 ])
 def test_bad_run_inputs(kwargs, match):
     speed = kwargs.pop("speed")

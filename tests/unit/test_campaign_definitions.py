@@ -146,6 +146,23 @@ def test_run_settings_and_options(tmp_path):
     assert s.options == (("a", "x"), ("b", 1))
 
 
+@pytest.mark.parametrize("run, message", [
+    # 5 ms / 0.3 ms = 16.7 steps per 200 Hz sample (the default rate)
+    ({"time_step": 3e-4}, "16.67 time steps"),
+    # 2 ms / 0.3 ms = 6.67 steps per 500 Hz sample
+    ({"time_step": "0.3 ms", "output_rate": 500}, "6.667 time steps"),
+])
+def test_time_step_that_does_not_divide_the_output_period_is_refused(tmp_path, run, message):
+    path = write(tmp_path, {**BASE, "run": run})
+    with pytest.raises(DefinitionError, match=message) as e:
+        load_campaign(path)
+    assert e.value.file == str(path.resolve())
+    assert e.value.key_path == "run.time_step"
+    # 2.5e-4 s divides 5 ms and 2 ms
+    ok = load(tmp_path, run={**run, "time_step": 2.5e-4})
+    assert ok.cases[0].settings.time_step == pytest.approx(2.5e-4)
+
+
 # ---------------------------------------------------------------------------------------
 # run ids
 # ---------------------------------------------------------------------------------------

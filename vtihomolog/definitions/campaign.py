@@ -27,6 +27,7 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Mapping
 
+from vtihomolog.definitions.sampling import DEFAULT_OUTPUT_RATE, steps_per_output
 from vtihomolog.definitions.schema import Section, key_path, load_yaml
 from vtihomolog.definitions.units import UnitSystem, closest
 from vtihomolog.definitions.vehicle import Assumption
@@ -641,6 +642,15 @@ def _run_settings(top: Section) -> RunSettings:
     for key, dim in (("distance", "length"), ("duration", "time"), ("time_step", "time"),
                      ("output_rate", "frequency")):
         kw[key] = sec.get_float(key, dim, minimum=0.0, exclusive=True) if sec.has(key) else None
+    if kw["time_step"] is not None:
+        # refused here, before any run, rather than by every run of the matrix
+        rate = kw["output_rate"] if kw["output_rate"] is not None else DEFAULT_OUTPUT_RATE
+        try:
+            steps_per_output(kw["time_step"], rate)
+        except DefinitionError as exc:
+            raise sec.error(f"{exc} (output rate {rate:g} Hz"
+                            f"{'' if kw['output_rate'] is not None else ', the default'})",
+                            "time_step") from exc
     options = []
     if sec.has("options"):
         opt = sec.section("options")
