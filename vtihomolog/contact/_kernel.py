@@ -94,9 +94,9 @@ def _kalker(ab, kln, kcoef, lw, out):
 
 @njit(cache=True, error_model="numpy", fastmath=True)
 def _search(wu, wz, wdz, wddz, wz_min, split, min_sep, y0p, rstep, zp, dzp, ddzp, ry0, rz, rdz, rddz,
-            ay, az, ph, ps, r0, u0, ry, rzo, rr, g, res):
+            ay, az, ph, ps, r0, u0, ry, rzo, rr, g, res, fq):
     """contact_search for one wheel; res[slot, :] = (found, pen, gstar, angle, r, u, yq, y, z, x,
-    kw_lat, kw_lon, kr_lat)."""
+    kw_lat, kw_lon, kr_lat); ``g``, ``fq`` (M,) scratch."""
     M = wu.size
     cph, sph, cps, sps = math.cos(ph), math.sin(ph), math.cos(ps), math.sin(ps)
     ex, ey, ez = -sps * cph, cps * cph, sph
@@ -132,10 +132,19 @@ def _search(wu, wz, wdz, wddz, wz_min, split, min_sep, y0p, rstep, zp, dzp, ddzp
         khi = min(int(math.ceil((uhi - wu[0]) / wstep)) + 2, M - 1)
     else:
         klo, khi = 0, M - 1
-    for k in range(M):
-        g[k] = -1e300
+    if klo > khi:
+        for k in range(M):
+            g[k] = -1e300
+    else:
+        # outside the window only its two neighbours are read (local-maximum tests, refinement)
+        if klo > 0:
+            g[klo - 1] = -1e300
+        if khi < M - 1:
+            g[khi + 1] = -1e300
     k1 = klo
     g1 = -1e300
+    # two passes: the contact locus (no table look-up, so the loop vectorises) into fq and g,
+    # then the rail table at the locus
     for k in range(klo, khi + 1):
         cb = min(max(-wdz[k] * exr, -1.0), 1.0)
         sb = math.sqrt(1.0 - cb * cb)
@@ -144,12 +153,14 @@ def _search(wu, wz, wdz, wddz, wz_min, split, min_sep, y0p, rstep, zp, dzp, ddzp
         rad = r0 - wz[k]
         sax = u0 + wu[k]
         yq = Y0 + sax * EY + rad * (ct * AY + st * BY)
-        zq = Z0 + sax * EZ + rad * (ct * AZ + st * BZ)
-        f = (yq - y0p) * inv_step
+        g[k] = Z0 + sax * EZ + rad * (ct * AZ + st * BZ)
+        fq[k] = (yq - y0p) * inv_step
+    for k in range(klo, khi + 1):
+        f = fq[k]
         j = int(f + 0.5)
         j = min(max(j, 0), Kp - 1)
         h = (f - j) * rstep
-        g[k] = zp[j] + h * (dzp[j] + 0.5 * h * ddzp[j]) - zq
+        g[k] = zp[j] + h * (dzp[j] + 0.5 * h * ddzp[j]) - g[k]
     # global maximum in a separate pass (keeps the evaluation loop free of loop-carried state)
     for k in range(klo, khi + 1):
         if g[k] > g1:
@@ -300,6 +311,7 @@ def contact_step(
     W = P_e.shape[0]
     M = wu.size
     g = np.empty(M)
+    fq = np.empty(M)
     res = np.empty((2, 13))
     tr = np.empty(7)
     Rt = np.empty((3, 3))
@@ -390,7 +402,7 @@ def contact_step(
             rdzv = (zl if side == 0 else zr) + r_dz[i, side]
             _search(wu, wz, wdz, wddz, wz_min, split, min_sep, y0p, rstep, zp, dzp, ddzp, ry0, rz, rdz, rddz,
                     sg * yrel - rail_origin_y, zrel, sg * roll, sg * yaw, r0[i], tape,
-                    sg * rdy, rdzv - rail_top_z, sg * r_roll[i, side], g, res)
+                    sg * rdy, rdzv - rail_top_z, sg * r_roll[i, side], g, res, fq)
             # rail velocity (track axes -> global) and angular velocity about the track tangent
             for slot in range(2):
                 pt = o_pt[i, side, slot]
