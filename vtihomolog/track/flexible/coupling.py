@@ -710,6 +710,10 @@ class FlexibleTrackContact:
         self._calls = 0
         self._acc_n = 0
         self.static_loads = loads
+        if self.options.rail_side_used is RailSide.IMPLICIT:
+            # the one-step flexibilities of the rail DOFs are computed once per run; here, with
+            # the rest of the set-up, instead of inside the first step of the time integration
+            self.track.stepper.element_flexibility(self.track.mapper)
         return loads
 
     def vertical_offsets(self, vehicle, body_index: dict | None = None) -> np.ndarray:
@@ -1107,6 +1111,16 @@ class FlexibleTrackContact:
         return force, torque
 
     # ------------------------------------------------------------------ outputs
+    def _pad_slots_unique(self, rail, g) -> bool:
+        """Whether no two pads of the window fall on the same (rail, pad slot); checked again
+        only when the window has moved (between moves the slots are the same)."""
+        key = (self.track.origin, g.size)
+        cached = getattr(self, "_pad_unique", None)
+        if cached is None or cached[0] != key:
+            cached = (key, bool(np.unique(np.stack([rail, g]), axis=1).shape[1] == g.size))
+            self._pad_unique = cached
+        return cached[1]
+
     def _record_pads(self, t):
         x, rail, f = self.track.pad_forces()
         g = np.rint((x - self._pad_base) / self._pad_pitch).astype(np.int64)
@@ -1122,8 +1136,14 @@ class FlexibleTrackContact:
                     new[:, :old.shape[1]] = old
                     store[d] = new
                 mx = self._pad_max[d]
-            np.maximum.at(mx, (rail, g), arr)
-            np.minimum.at(self._pad_min[d], (rail, g), arr)
+            if self._pad_slots_unique(rail, g):
+                # one pad per (rail, pad slot): plain indexing, ~10x faster than ufunc.at
+                mx[rail, g] = np.maximum(mx[rail, g], arr)
+                mn = self._pad_min[d]
+                mn[rail, g] = np.minimum(mn[rail, g], arr)
+            else:
+                np.maximum.at(mx, (rail, g), arr)
+                np.minimum.at(self._pad_min[d], (rail, g), arr)
         if self.options.pad_series_s:
             want = np.asarray(self.options.pad_series_s, float)
             row = []
