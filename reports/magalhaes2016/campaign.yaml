@@ -23,13 +23,16 @@ cruise:
 run:
   # whole track (the run function stops the leading wheelset 1 m before its end); output rate:
   # the run function's default (recorded in every run's metadata).
-  # Time step 2e-4 s, twice the run function's default: on the R 150 m section the eight runs
-  # at 2e-4 s give the CVs of 1e-4 s within 1.7 % of the limit (median 0.04 %; largest relative
-  # difference 4.0 %, median 0.12 %) in 2/3 of the time (README "Time step of the study":
-  # campaign_slab_r150_dt2e4.yaml against campaign_slab_r150.yaml, compare_tables.py)
-  time_step: 2.0e-4
+  # Time step 2.5e-4 s, 2.5 times the run function's default (session 9; 2e-4 s before): on
+  # the R 150 m section the eight runs at 2.5e-4 s give the CVs of 2e-4 s within 3.7 % of the
+  # limit (median 0.04 %; the largest in the detailed model's tangent carbody y*rms, which a
+  # 5 N change of the Newton tolerance moves by 6.4 %), the simple model's within 1.0 %
+  # (README "Time step of the study": campaign_slab_r150_dt25e4.yaml against
+  # campaign_slab_r150_dt2e4.yaml, compare_tables.py). 2.5e-4 s divides the 5 ms output period
+  # (20 steps); 3e-4 s would not (16.7) and is refused
+  time_step: 2.5e-4
   options: {}
 notes:
   - "seed 003 ran its track with measured irregularities; ours are generated (german_low 2-70 m, seed 2016 of the track file)"
   - "seed 003 drove the two wheelsets of the front bogie with simple drivers; the run function drives the vehicle's motor wheelsets"
-  - "time step 2e-4 s: twice the default of the run function (step-size check on the R 150 m section, README)"
+  - "time step 2.5e-4 s: 2.5 times the default of the run function (step-size check on the R 150 m section, README)"
