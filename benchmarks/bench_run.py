@@ -10,6 +10,7 @@ Runs the vehicle ``lrv_magalhaes2016`` (variant) through the same stretch of tra
 repetition, interleaved: on rigid track (the baseline, measured in the same invocation) and on
 the flexible structure with the run defaults (implicit rail side, ``DEFAULT_RAIL_ITERATIONS``),
 and prints the real-time factor (solver wall time / simulated time, settling included), the
+same with the solver's process CPU time (``cpu_rtf``: steadier on a shared machine), the
 steps, Newton iterations and Jacobian updates of each. The default stretch, 10 m from
 s = 1493 m of ``mountain_3km`` at 50 km/h, is the entry of the R 150 m curve with flange
 contact on the leading wheelsets. The machine is shared: repeat and compare within one call.
@@ -30,7 +31,9 @@ def run_once(variant, structure, track, start, distance, dt, speed_kmh):
                    distance=distance, settle_time=0.5)
     wall = time.perf_counter() - t0
     return {"structure": structure or "rigid", "success": res.success,
-            "rtf": res.wall_time / max(res.simulated_time, 1e-12), "wall_total [s]": wall,
+            "rtf": res.wall_time / max(res.simulated_time, 1e-12),
+            "cpu_rtf": (res.solver.get("cpu_time") or float("nan")) / max(res.simulated_time, 1e-12),
+            "wall_total [s]": wall,
             "simulated [s]": res.simulated_time, **{k: res.solver.get(k) for k in
                                                      ("steps", "newton_iterations", "jacobian_updates")}}
 

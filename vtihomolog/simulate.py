@@ -349,8 +349,10 @@ class RunResult:
         Simulated time including the settling phase [s].
     solver : dict
         Solver figures: ``steps`` (simulated time / dt, as the engine reports it),
-        ``newton_iterations``, ``jacobian_updates`` (absent if the engine returned nothing), and
-        from the run's step clock ``attempts`` (pre-step calls), ``accepted_steps``,
+        ``newton_iterations``, ``jacobian_updates`` (absent if the engine returned nothing),
+        ``cpu_time`` (CPU time of the process over the integration [s]; the engine and its
+        callbacks run in this one thread, so on an idle machine it is close to the wall time),
+        and from the run's step clock ``attempts`` (pre-step calls), ``accepted_steps``,
         ``retried_steps`` (attempts the engine rejected and retried with half the step) and
         ``halved_steps`` (accepted steps shorter than dt) [-]; the same with times in the
         metadata's ``step_control``.
@@ -2206,7 +2208,7 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
     run_assumptions += [{"key_path": "engine", "value": a, "reason": "engine model choice",
                          "unconfirmed": False} for a in getattr(model, "assumptions", [])]
     versions = {"exudyn": engine_version()}
-    holder: dict = {"stop": None, "wall": None}
+    holder: dict = {"stop": None, "wall": None, "cpu": None}
 
     def assemble(message: str, complete: bool, sensors=None) -> RunFolder:
         signals = build_signals(rec, vehicle, model, sensors)
@@ -2221,7 +2223,8 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
                            "detail": st.detail})
         meta = build_metadata(case, versions, wrc, irr, q0, run_assumptions,
                               clearance_jacobian=model.clearance_jacobian(),
-                              extra={"wall_time [s]": holder["wall"], "placement_dz [m]": dz,
+                              extra={"wall_time [s]": holder["wall"], "cpu_time [s]": holder["cpu"],
+                                     "placement_dz [m]": dz,
                                      "placement_roll [rad]": {vehicle.bodies[w].name: r
                                                               for w, r in roll.items()},
                                      "engine_origin_s [m]": s_origin0,
@@ -2251,6 +2254,7 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
 
     total = settings.settle_time + case.duration
     t0 = _time.perf_counter()
+    c0 = _time.process_time()
     stop: StopInfo | None = None
     sensors = None
     try:
@@ -2272,6 +2276,8 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
                         + "".join(f" | {line.strip()}" for line in str(exc).splitlines()[1:3]))
     wall = _time.perf_counter() - t0
     holder["wall"] = wall
+    # CPU time of this process: on a shared machine less scattered than the wall time
+    holder["cpu"] = _time.process_time() - c0
     holder["stop"] = stop
     # a run that ended normally accepted its last attempt; a stopped one did not complete it
     # (solver failure, stop requested in the pre-step callback, exception in a callback)
@@ -2288,7 +2294,8 @@ def execute(case: RunCase, out_dir=None, *, irregularities=None, extra_providers
     steps = clock.summary()
     solver = ({"steps": sensors.steps, "newton_iterations": sensors.newton_iterations,
                "jacobian_updates": sensors.jacobian_updates} if sensors is not None else {})
-    solver.update({"attempts": steps["attempts [-]"], "accepted_steps": steps["accepted_steps [-]"],
+    solver.update({"cpu_time": holder["cpu"],
+                   "attempts": steps["attempts [-]"], "accepted_steps": steps["accepted_steps [-]"],
                    "retried_steps": steps["retried_steps [-]"],
                    "halved_steps": steps["halved_steps [-]"]})
     return RunResult(stop is None, message, stop, folder, run, wall, sim_t, solver)

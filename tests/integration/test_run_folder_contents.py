@@ -93,3 +93,8 @@ def test_metadata_keys(lrv_run):
     assert any(p.startswith("contact.") for p in paths)
     assert any(p.startswith("run.") for p in paths)
     assert meta["wheelset_positions [m]"]["1"] == pytest.approx(11.85 - 5.95)
+    # time of the integration: the process's CPU time cannot exceed its wall time by more than
+    # the other threads' share (none here: the engine and its callbacks run in this thread)
+    assert meta["wall_time [s]"] > 0 and meta["cpu_time [s]"] > 0
+    assert meta["cpu_time [s]"] <= 1.5 * meta["wall_time [s]"]
+    assert res.solver["cpu_time"] == meta["cpu_time [s]"]
