@@ -1137,7 +1137,7 @@ class FlexibleTrackContact:
                     store[d] = new
                 mx = self._pad_max[d]
             if self._pad_slots_unique(rail, g):
-                # one pad per (rail, pad slot): plain indexing, ~10x faster than ufunc.at
+                # one pad per (rail, pad slot): plain indexing (ufunc.at is slow for this)
                 mx[rail, g] = np.maximum(mx[rail, g], arr)
                 mn = self._pad_min[d]
                 mn[rail, g] = np.minimum(mn[rail, g], arr)
