@@ -427,6 +427,42 @@ class _Series:
     rows: list = field(default_factory=list)
 
 
+def slots_unique(rail, slot) -> bool:
+    """Whether every (rail, slot) pair occurs once.
+
+    Parameters
+    ----------
+    rail, slot : ndarray of int (n,)
+        Rail index [-] and pad slot [-] of each pad.
+    """
+    rail = np.asarray(rail, np.int64)
+    slot = np.asarray(slot, np.int64)
+    return bool(np.unique(np.stack([rail, slot]), axis=1).shape[1] == slot.size)
+
+
+def update_extrema(maximum, minimum, rail, slot, values, unique: bool) -> None:
+    """Running maximum and minimum per (rail, slot), in place.
+
+    Parameters
+    ----------
+    maximum, minimum : ndarray (2, m)
+        Extrema so far [unit of ``values``], indexed ``[rail, slot]``; updated.
+    rail, slot : ndarray of int (n,)
+        Rail index and slot of each value.
+    values : ndarray (n,)
+        New values (e.g. pad forces [N]).
+    unique : bool
+        :func:`slots_unique` of ``rail, slot``: True allows plain fancy indexing (one value per
+        cell); with repeated cells ``ufunc.at`` (slower) keeps every value.
+    """
+    if unique:
+        maximum[rail, slot] = np.maximum(maximum[rail, slot], values)
+        minimum[rail, slot] = np.minimum(minimum[rail, slot], values)
+    else:
+        np.maximum.at(maximum, (rail, slot), values)
+        np.minimum.at(minimum, (rail, slot), values)
+
+
 class FlexibleTrackContact:
     """Wheel–rail contact on a moving-window flexible track, as one force provider.
 
@@ -1112,12 +1148,12 @@ class FlexibleTrackContact:
 
     # ------------------------------------------------------------------ outputs
     def _pad_slots_unique(self, rail, g) -> bool:
-        """Whether no two pads of the window fall on the same (rail, pad slot); checked again
-        only when the window has moved (between moves the slots are the same)."""
+        """:func:`slots_unique` of the window's pads, checked again only when the window has
+        moved (between moves the slots are the same)."""
         key = (self.track.origin, g.size)
         cached = getattr(self, "_pad_unique", None)
         if cached is None or cached[0] != key:
-            cached = (key, bool(np.unique(np.stack([rail, g]), axis=1).shape[1] == g.size))
+            cached = (key, slots_unique(rail, g))
             self._pad_unique = cached
         return cached[1]
 
@@ -1136,14 +1172,7 @@ class FlexibleTrackContact:
                     new[:, :old.shape[1]] = old
                     store[d] = new
                 mx = self._pad_max[d]
-            if self._pad_slots_unique(rail, g):
-                # one pad per (rail, pad slot): plain indexing (ufunc.at is slow for this)
-                mx[rail, g] = np.maximum(mx[rail, g], arr)
-                mn = self._pad_min[d]
-                mn[rail, g] = np.minimum(mn[rail, g], arr)
-            else:
-                np.maximum.at(mx, (rail, g), arr)
-                np.minimum.at(self._pad_min[d], (rail, g), arr)
+            update_extrema(mx, self._pad_min[d], rail, g, arr, self._pad_slots_unique(rail, g))
         if self.options.pad_series_s:
             want = np.asarray(self.options.pad_series_s, float)
             row = []
