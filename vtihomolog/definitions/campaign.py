@@ -648,7 +648,7 @@ def _run_settings(top: Section) -> RunSettings:
         try:
             steps_per_output(kw["time_step"], rate)
         except DefinitionError as exc:
-            raise sec.error(f"{exc} (output rate {rate:g} Hz"
+            raise sec.error(f"{exc.reason} (output rate {rate:g} Hz"
                             f"{'' if kw['output_rate'] is not None else ', the default'})",
                             "time_step") from exc
     options = []

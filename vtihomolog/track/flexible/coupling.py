@@ -433,11 +433,14 @@ def slots_unique(rail, slot) -> bool:
     Parameters
     ----------
     rail, slot : ndarray of int (n,)
-        Rail index [-] and pad slot [-] of each pad.
+        Rail index (0, 1, ...) [-] and pad slot [-] of each pad.
     """
     rail = np.asarray(rail, np.int64)
     slot = np.asarray(slot, np.int64)
-    return bool(np.unique(np.stack([rail, slot]), axis=1).shape[1] == slot.size)
+    # one integer per pair (rail indices 0..R-1): a 1-D unique, 19 us against 96 us with axis=1
+    # for 230 pads (timeit)
+    key = slot * (int(rail.max(initial=0)) + 1) + rail
+    return bool(np.unique(key).size == key.size)
 
 
 def update_extrema(maximum, minimum, rail, slot, values, unique: bool) -> None:
@@ -1147,21 +1150,12 @@ class FlexibleTrackContact:
         return force, torque
 
     # ------------------------------------------------------------------ outputs
-    def _pad_slots_unique(self, rail, g) -> bool:
-        """:func:`slots_unique` of the window's pads, checked again only when the window has
-        moved (between moves the slots are the same)."""
-        key = (self.track.origin, g.size)
-        cached = getattr(self, "_pad_unique", None)
-        if cached is None or cached[0] != key:
-            cached = (key, slots_unique(rail, g))
-            self._pad_unique = cached
-        return cached[1]
-
     def _record_pads(self, t):
         x, rail, f = self.track.pad_forces()
         g = np.rint((x - self._pad_base) / self._pad_pitch).astype(np.int64)
         if g.min() < 0:
             raise ModelBuildError("pad index before the first pad: the window moved backwards")
+        unique = slots_unique(rail, g)
         for d, arr in f.items():
             mx = self._pad_max[d]
             if g.max() >= mx.shape[1]:
@@ -1172,7 +1166,7 @@ class FlexibleTrackContact:
                     new[:, :old.shape[1]] = old
                     store[d] = new
                 mx = self._pad_max[d]
-            update_extrema(mx, self._pad_min[d], rail, g, arr, self._pad_slots_unique(rail, g))
+            update_extrema(mx, self._pad_min[d], rail, g, arr, unique)
         if self.options.pad_series_s:
             want = np.asarray(self.options.pad_series_s, float)
             row = []
