@@ -1119,6 +1119,9 @@ class _Recorder:
     clock knows the start of the step); it is kept for callers.
     """
 
+    #: the recorder only reads the state: the engine does not add its (zero) loads
+    applies_loads = False
+
     def __init__(self, engine, contact, vehicle: Vehicle, track: Track, speed: float,
                  t_start: float, period: float, s_ref0: float, frame_origin, frame_rotation,
                  progress: Callable | None = None, checkpoint: Callable | None = None,

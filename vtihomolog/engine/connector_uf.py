@@ -46,7 +46,7 @@ ClearanceCoupling.USER_FUNCTION``, vectorised layout): at equal accuracy it was 
 than the staggered callback (docs/performance.md).
 
 Force evaluation in a dynamic run (:class:`ForceEvaluation`; the default
-:data:`DEFAULT_EVALUATION` is USER_FUNCTION): with :attr:`ForceEvaluation.PRE_NEWTON`, instead
+:data:`DEFAULT_EVALUATION` is PRE_NEWTON): with :attr:`ForceEvaluation.PRE_NEWTON`, instead
 of Exudyn calling the
 force user function with ``q`` and ``q_t`` converted to Python lists, the engine's
 pre-Newton-residual callback (called by Exudyn right before every residual, with the state of
@@ -86,10 +86,10 @@ class ForceEvaluation(enum.Enum):
 
     PRE_NEWTON = "pre_newton"          # the engine's pre-Newton-residual callback writes them
     # into the item's forceVector from the live coordinates (one compiled call per residual;
-    # needs JacobianMode.COMPILED)
+    # needs JacobianMode.COMPILED); default (DEFAULT_EVALUATION)
     USER_FUNCTION = "user_function"    # Exudyn calls the item's forceUserFunction with q, q_t
     # as Python lists (also the only way with JacobianMode.NUMERICAL, whose differences call
-    # it); default (DEFAULT_EVALUATION)
+    # it)
 
 
 class JacobianMode(enum.Enum):
@@ -104,9 +104,11 @@ class JacobianMode(enum.Enum):
 DEFAULT_JACOBIAN = JacobianMode.COMPILED
 #: force evaluation of :func:`add_clearance_user_functions` when its ``evaluation`` argument is
 #: None and the Jacobian is the compiled one (with the numerical one it is always
-#: USER_FUNCTION). USER_FUNCTION: PRE_NEWTON is bitwise the same but measured only 2-5 % faster
-#: on the detailed LRV run (docs/performance.md, "Vehicle step"), below the bar for a default
-DEFAULT_EVALUATION = ForceEvaluation.USER_FUNCTION
+#: USER_FUNCTION). PRE_NEWTON since session 10: bitwise the same trajectories as USER_FUNCTION
+#: (tests/unit/test_clearance_pre_newton.py) and about 6 us less per step in the clearance
+#: forces alone, without Exudyn's conversion of q, q_t into Python lists (docs/performance.md,
+#: "Session 10"); USER_FUNCTION had been kept in session 2 for a 2-5 % gain under load
+DEFAULT_EVALUATION = ForceEvaluation.PRE_NEWTON
 #: finite-difference steps of the compiled Jacobian: coordinates [m], [-], [rad] and their
 #: rates [m/s], [1/s], [rad/s]; see :func:`clearance_force_jacobian`
 STEP_COORDINATE = 1.0e-8

@@ -40,10 +40,10 @@ Model
   stored internally. The Newton iteration of every step starts from the previous step's
   accelerations and Lagrange multipliers (``NewtonStart.PREVIOUS``,
   :func:`newton_start_previous`; Exudyn's own start is zero for both, which put the whole
-  inertia and joint reaction forces into the first residual of every step). Optionally the
-  clearance forces are written into their item's ``forceVector`` by the same pre-Newton
-  callback (``connector_uf.ForceEvaluation.PRE_NEWTON``, no Python lists; bitwise the same as
-  the force user function). docs/performance.md ("Vehicle step: Newton start and clearance
+  inertia and joint reaction forces into the first residual of every step). The clearance
+  forces are written into their item's ``forceVector`` by the same pre-Newton callback
+  (``connector_uf.ForceEvaluation.PRE_NEWTON``, the default since session 10: no Python lists;
+  bitwise the same as the force user function). docs/performance.md ("Vehicle step: Newton start and clearance
   force evaluation").
 """
 from __future__ import annotations
@@ -557,22 +557,25 @@ class EngineModel:
 
     def _apply_providers(self, t: float) -> None:
         st = self.state()
-        provs = self._providers
-        if len(provs) == 1 and getattr(provs[0], "applies_loads", True):
-            f, m = provs[0].compute(t, st)
-            F = np.ascontiguousarray(f, dtype=float)
-            M = np.ascontiguousarray(m, dtype=float)
+        loads = []
+        for p in self._providers:
+            f, m = p.compute(t, st)
+            # a provider with applies_loads=False only advances its own state (e.g. the
+            # impact velocities of clearance joints that Exudyn evaluates implicitly, the
+            # step clock, the recorder)
+            if getattr(p, "applies_loads", True):
+                loads.append((f, m))
+        if len(loads) == 1:
+            # the usual case (one contact provider): its arrays as they are, no sum
+            F = np.ascontiguousarray(loads[0][0], dtype=float)
+            M = np.ascontiguousarray(loads[0][1], dtype=float)
         else:
             nb = len(self._bodies)
             F = np.zeros((nb, 3))
             M = np.zeros((nb, 3))
-            for p in provs:
-                f, m = p.compute(t, st)
-                # a provider with applies_loads=False only advances its own state (e.g. the
-                # impact velocities of clearance joints that Exudyn evaluates implicitly)
-                if getattr(p, "applies_loads", True):
-                    F += f
-                    M += m
+            for f, m in loads:
+                F += f
+                M += m
         mbs = self._mbs
         if not self._load_bodies.size:
             return
@@ -1021,30 +1024,32 @@ def newton_start_previous(system_data, step_size: float, parameters) -> None:
     [1] Arnold M., Bruls O. (2007) Convergence of the generalized-alpha scheme for constrained
         mechanical systems. Multibody System Dynamics 18, 185-202.
     """
-    from exudyn import ConfigurationType as C
     am, af, gamma, beta = parameters
     h = float(step_size)
     sd = system_data
-    a0 = sd.GetODE2Coordinates_tt(C.StartOfStep, copy=False)
-    q = sd.GetODE2Coordinates(C.Current, copy=False)
-    v = sd.GetODE2Coordinates_t(C.Current, copy=False)
-    a = sd.GetODE2Coordinates_tt(C.Current, copy=False)
+    a0 = sd.GetODE2Coordinates_tt(_START_OF_STEP, copy=False)
+    q = sd.GetODE2Coordinates(_CURRENT, copy=False)
+    v = sd.GetODE2Coordinates_t(_CURRENT, copy=False)
+    a = sd.GetODE2Coordinates_tt(_CURRENT, copy=False)
     q += (h * h * beta * (1.0 - af) / (1.0 - am)) * a0
     v += (h * gamma * (1.0 - af) / (1.0 - am)) * a0
     a += a0
     if sd.AEsize():
-        lam = sd.GetAECoordinates(C.Current, copy=False)
-        lam[:] = sd.GetAECoordinates(C.StartOfStep, copy=False)
+        lam = sd.GetAECoordinates(_CURRENT, copy=False)
+        lam[:] = sd.GetAECoordinates(_START_OF_STEP, copy=False)
+
+
+_START_OF_STEP = exu.ConfigurationType.StartOfStep
+_CURRENT = exu.ConfigurationType.Current
 
 
 class _PreviousStart:
     """:func:`newton_start_previous` as the first pre-Newton call of every step."""
 
     def __init__(self, system_data, parameters):
-        from exudyn import ConfigurationType
         self.sd = system_data
         self.parameters = parameters
-        self._sos = ConfigurationType.StartOfStep
+        self._sos = _START_OF_STEP
 
     def __call__(self, t: float) -> None:
         h = float(t) - self.sd.GetTime(self._sos)

@@ -40,6 +40,27 @@ def rail_motion_change(r, r_prev, h):
 
 
 @njit(cache=True, error_model="numpy")
+def wheels_in_contact(pt, col, previous, out):
+    """Wheels in contact after an evaluation, and how many of them lost it since the previous.
+
+    ``pt`` (W, 2, P, columns) are the contact's point results, ``col`` the column of the
+    in-contact flag (1 or 0 per point); a wheel is in contact if the flags of its P points add
+    up to more than 0.5. Writes ``out`` (W, 2) [bool] and returns the number of wheels that
+    were in contact in ``previous`` (W, 2) [bool] and are not in ``out`` [-].
+    """
+    lost = 0
+    for i in range(pt.shape[0]):
+        for side in range(pt.shape[1]):
+            total = 0.0
+            for k in range(pt.shape[2]):
+                total += pt[i, side, k, col]
+            out[i, side] = total > 0.5
+            if previous[i, side] and not out[i, side]:
+                lost += 1
+    return lost
+
+
+@njit(cache=True, error_model="numpy")
 def _pack_rail_state(smp, h, rail_packed, vertical, w_dot):
     """Contact rail state (6, W, 2) from a track sample (8, 2W): lateral ``v - h phi``, vertical
     ``w``, roll ``phi``; velocities zero except the vertical one, ``w_dot`` (if ``vertical``)."""

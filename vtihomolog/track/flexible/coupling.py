@@ -54,10 +54,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtihomolog.contact.wheel_rail import PT_COLUMNS
+from vtihomolog.contact.wheel_rail import _C, PT_COLUMNS
 from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import DefinitionError, ModelBuildError
 from vtihomolog.track.flexible.assembly import BZ, W as _W_COMP
+from vtihomolog.track.flexible import _coupled_kernel as ck
 from vtihomolog.track.flexible.stepper import (Backend, RailLoads, generalised_loads,
                                                newmark_spectral_radius)
 from vtihomolog.track.flexible.window import (BACKLOG_TOLERANCE, DEFAULT_ABSORBING_ALPHA,
@@ -870,9 +871,13 @@ class FlexibleTrackContact:
     def _count_separations(self):
         """Add the wheels that lost their contact since the last track step (``_pt`` of the
         contact's final evaluation of this step) to :attr:`contact_separations`."""
-        in_contact = self.contact._pt[..., _IN_CONTACT].sum(axis=2) > 0.5
+        pt = self.contact._pt
+        # a new array every step: the retry snapshot (_save) keeps the previous one
+        in_contact = np.empty(pt.shape[:2], bool)
+        previous = self._touching if self._touching is not None else in_contact
+        lost = ck.wheels_in_contact(pt, _IN_CONTACT, previous, in_contact)
         if self._touching is not None:
-            self.contact_separations += int(np.count_nonzero(self._touching & ~in_contact))
+            self.contact_separations += int(lost)
         self._touching = in_contact
 
     def _save(self):
@@ -965,7 +970,7 @@ class FlexibleTrackContact:
         c.rail_state = rs
         c.compute(t, state)
         self._update_rail_contact()
-        from vtihomolog.track.flexible._coupled_kernel import rail_motion_change
+        rail_motion_change = ck.rail_motion_change
         n_it = self.options.rail_iterations_used
         n_max = self.options.rail_iterations_max_used
         tol = self.options.rail_tolerance_used
@@ -1027,8 +1032,6 @@ class FlexibleTrackContact:
         """:meth:`_implicit_track_step` and the final contact evaluation in one compiled call
         (:func:`vtihomolog.track.flexible._coupled_kernel.implicit_rail_side`; bitwise the same
         results). Returns the contact's force and torque on the bodies (B, 3) [N], [N m]."""
-        from vtihomolog.contact.wheel_rail import _C
-        from vtihomolog.track.flexible import _coupled_kernel as ck
         c, tr, st, b = self._begin_implicit_step(x)
         if st._flex is None:
             st._rail_inverse(tr.mapper)
