@@ -4,6 +4,7 @@ Usage::
 
     python benchmarks/bench_step_budget.py [--variant detailed] [--structure crts_ii]
                                            [--start 1500] [--distance 10] [--dt 1e-4]
+                                           [--exudyn-timers]
 
 Runs ``lrv_magalhaes2016`` through the stretch (default: 10 m from s = 1500 m of ``mountain_3km``
 at 50 km/h, the entry of the R 150 m curve with flange contact; ``--structure rigid`` for rigid
@@ -27,11 +28,24 @@ step [us] and as real-time factor (part wall time / simulated time):
   bodies, joints and force elements, Jacobians, linear solves).
 
 The timers cost ~0.3 us per wrapped call. Run on an otherwise idle machine for absolute numbers.
+
+``--exudyn-timers`` also prints Exudyn's own split of the solver time (its CPU-time statistics,
+``show.computationTime``) per accepted step: residuals (``ODE2RHS``, ``AERHS``), Jacobians
+(``__jacobianODE2``: includes the compiled clearance Jacobian, which Exudyn calls from there),
+factorisations, Newton increments, reaction forces, mass matrices, and ``Python``: all Python
+callbacks (pre-step providers, pre-Newton start and clearance forces, post-step check); a name
+starting with ``__`` is a part of the timer above it, not an addition. Only
+Exudyn's range-checked module keeps these timers, so this option selects it
+(``VTIHOMOLOG_EXUDYN_CHECKS=1``, about 10-20 % slower than the fast module the runs use).
 """
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
+import io
+import os
+import re
 import time
 
 
@@ -44,7 +58,12 @@ def main(argv=None):
     ap.add_argument("--distance", type=float, default=10.0)
     ap.add_argument("--dt", type=float, default=1e-4)
     ap.add_argument("--speed", type=float, default=50.0, help="km/h")
+    ap.add_argument("--exudyn-timers", action="store_true",
+                    help="also print Exudyn's timer split (selects its range-checked module)")
     a = ap.parse_args(argv)
+    if a.exudyn_timers:
+        # the timers exist only in the checked module, chosen when vtihomolog.engine is imported
+        os.environ["VTIHOMOLOG_EXUDYN_CHECKS"] = "1"
 
     from vtihomolog.contact import wheel_rail
     from vtihomolog.engine import connector_uf, model
@@ -77,14 +96,26 @@ def main(argv=None):
              (connector_uf._Group, "force", "clearance joints"),
              (model._PreviousStart, "__call__", "Newton start")]
     originals = [(o, n, timed(o, n, lab)) for o, n, lab in parts]
+    settings = model.EngineModel._settings
+    if a.exudyn_timers:
+        def with_timers(self, dt=None, duration=None):
+            ss = settings(self, dt, duration)
+            if dt is not None:           # the dynamic run, not the statics
+                ss.show.computationTime = True
+                ss.timeIntegration.verboseMode = 1
+            return ss
+        model.EngineModel._settings = with_timers
+    printed = io.StringIO()
     try:
         tr = load_track(a.track)
         tr = dataclasses.replace(tr, structure=None if a.structure == "rigid" else a.structure)
-        res = run_case("lrv_magalhaes2016", tr, a.speed / 3.6, a.variant, None, dt=a.dt,
-                       start=a.start, distance=a.distance, settle_time=0.5)
+        with contextlib.redirect_stdout(printed) if a.exudyn_timers else contextlib.nullcontext():
+            res = run_case("lrv_magalhaes2016", tr, a.speed / 3.6, a.variant, None, dt=a.dt,
+                           start=a.start, distance=a.distance, settle_time=0.5)
     finally:
         for o, n, fn in originals:
             setattr(o, n, fn)
+        model.EngineModel._settings = settings
     steps = max(int(res.solver["steps"]), 1)
     sim = res.simulated_time
     kernels = ("wheel-rail contact", "track: unloaded step", "implicit rail side (compiled)",
@@ -101,7 +132,23 @@ def main(argv=None):
     print(f"{'part':32s} {'us/step':>9s} {'RTF':>7s}")
     for k, v in rows:
         print(f"{k:32s} {1e6 * v / steps:9.1f} {v / sim:7.3f}")
+    if a.exudyn_timers:
+        print_exudyn_timers(printed.getvalue(), steps, sim)
     return rows
+
+
+def print_exudyn_timers(text: str, steps: int, simulated: float) -> None:
+    """Exudyn's CPU-time statistics (printed at the end of its solve) per accepted step [us]."""
+    total = re.search(r"total time\s*=\s*([0-9.eE+-]+) seconds", text)
+    if total is None:
+        print("Exudyn printed no CPU-time statistics (is the checked module in use?)")
+        return
+    seconds = float(total.group(1))
+    print(f"Exudyn's timers (checked module), total {seconds:.3g} s:")
+    print(f"{'timer':32s} {'us/step':>9s} {'RTF':>7s}")
+    for name, pct in re.findall(r"^\s*([_A-Za-z0-9/]+)\s*=\s*([0-9.eE+-]+)%", text, re.M):
+        part = seconds * float(pct) / 100.0
+        print(f"{name:32s} {1e6 * part / steps:9.1f} {part / simulated:7.3f}")
 
 
 if __name__ == "__main__":

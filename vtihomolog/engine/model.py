@@ -43,8 +43,8 @@ Model
   inertia and joint reaction forces into the first residual of every step). The clearance
   forces are written into their item's ``forceVector`` by the same pre-Newton callback
   (``connector_uf.ForceEvaluation.PRE_NEWTON``, the default since session 10: no Python lists;
-  bitwise the same as the force user function). docs/performance.md ("Vehicle step: Newton start and clearance
-  force evaluation").
+  bitwise the same as the force user function). docs/performance.md ("Vehicle step: Newton
+  start and clearance force evaluation", "Session 10").
 """
 from __future__ import annotations
 
@@ -976,6 +976,11 @@ def generalized_alpha_parameters(spectral_radius: float) -> tuple[float, float, 
     return am, af, gamma, 0.25 * (gamma + 0.5) ** 2
 
 
+#: Exudyn's configurations read by the Newton start (looked up once, not per step)
+_START_OF_STEP = exu.ConfigurationType.StartOfStep
+_CURRENT = exu.ConfigurationType.Current
+
+
 def newton_start_previous(system_data, step_size: float, parameters) -> None:
     """Start value ``a_{n+1} = a_n`` and previous multipliers for a step's Newton iteration.
 
@@ -1037,10 +1042,6 @@ def newton_start_previous(system_data, step_size: float, parameters) -> None:
     if sd.AEsize():
         lam = sd.GetAECoordinates(_CURRENT, copy=False)
         lam[:] = sd.GetAECoordinates(_START_OF_STEP, copy=False)
-
-
-_START_OF_STEP = exu.ConfigurationType.StartOfStep
-_CURRENT = exu.ConfigurationType.Current
 
 
 class _PreviousStart:
