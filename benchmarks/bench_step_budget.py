@@ -36,7 +36,8 @@ factorisations, Newton increments, reaction forces, mass matrices, and ``Python`
 callbacks (pre-step providers, pre-Newton start and clearance forces, post-step check); a name
 starting with ``__`` is a part of the timer above it, not an addition. Only
 Exudyn's range-checked module keeps these timers, so this option selects it
-(``VTIHOMOLOG_EXUDYN_CHECKS=1``, about 10-20 % slower than the fast module the runs use).
+(``VTIHOMOLOG_EXUDYN_CHECKS=1``; up to 20 % slower than the fast module the runs use in session
+10's measurements), for the part timers too.
 """
 from __future__ import annotations
 
@@ -127,8 +128,9 @@ def main(argv=None):
     rest = res.wall_time - spent.get("providers (all)", 0.0) - spent.get("clearance joints", 0.0) \
         - spent.get("Newton start", 0.0)
     rows.append(("Exudyn (rest)", rest))
+    module = ", Exudyn's checked module" if a.exudyn_timers else ""
     print(f"{a.variant} LRV, {a.structure}, dt {a.dt:g} s, {steps} steps, simulated {sim:.3g} s, "
-          f"solver wall {res.wall_time:.3g} s, real-time factor {res.wall_time / sim:.3g}")
+          f"solver wall {res.wall_time:.3g} s, real-time factor {res.wall_time / sim:.3g}{module}")
     print(f"{'part':32s} {'us/step':>9s} {'RTF':>7s}")
     for k, v in rows:
         print(f"{k:32s} {1e6 * v / steps:9.1f} {v / sim:7.3f}")
