@@ -107,7 +107,8 @@ DEFAULT_JACOBIAN = JacobianMode.COMPILED
 #: USER_FUNCTION). PRE_NEWTON since session 10: bitwise the same trajectories as USER_FUNCTION
 #: (tests/unit/test_clearance_pre_newton.py) and about 6 us less per step in the clearance
 #: forces alone, without Exudyn's conversion of q, q_t into Python lists (docs/performance.md,
-#: "Session 10"); USER_FUNCTION had been kept in session 2 for a 2-5 % gain under load
+#: "Session 10"); before, USER_FUNCTION was the default because PRE_NEWTON's 2-5 % gain under
+#: load ("Vehicle step") was below the bar for changing it
 DEFAULT_EVALUATION = ForceEvaluation.PRE_NEWTON
 #: finite-difference steps of the compiled Jacobian: coordinates [m], [-], [rad] and their
 #: rates [m/s], [1/s], [rad/s]; see :func:`clearance_force_jacobian`

@@ -1050,10 +1050,9 @@ class _PreviousStart:
     def __init__(self, system_data, parameters):
         self.sd = system_data
         self.parameters = parameters
-        self._sos = _START_OF_STEP
 
     def __call__(self, t: float) -> None:
-        h = float(t) - self.sd.GetTime(self._sos)
+        h = float(t) - self.sd.GetTime(_START_OF_STEP)
         if h > 0.0:
             newton_start_previous(self.sd, h, self.parameters)
 

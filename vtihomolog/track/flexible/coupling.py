@@ -874,10 +874,9 @@ class FlexibleTrackContact:
         pt = self.contact._pt
         # a new array every step: the retry snapshot (_save) keeps the previous one
         in_contact = np.empty(pt.shape[:2], bool)
-        previous = self._touching if self._touching is not None else in_contact
-        lost = ck.wheels_in_contact(pt, _IN_CONTACT, previous, in_contact)
-        if self._touching is not None:
-            self.contact_separations += int(lost)
+        # before the first step no wheel counts as touching, so none can have lost contact
+        previous = self._touching if self._touching is not None else np.zeros(pt.shape[:2], bool)
+        self.contact_separations += int(ck.wheels_in_contact(pt, _IN_CONTACT, previous, in_contact))
         self._touching = in_contact
 
     def _save(self):
@@ -970,7 +969,6 @@ class FlexibleTrackContact:
         c.rail_state = rs
         c.compute(t, state)
         self._update_rail_contact()
-        rail_motion_change = ck.rail_motion_change
         n_it = self.options.rail_iterations_used
         n_max = self.options.rail_iterations_max_used
         tol = self.options.rail_tolerance_used
@@ -989,7 +987,7 @@ class FlexibleTrackContact:
             else:
                 r[:], load[:] = st.local_response(tr.mapper, self._rail, b.xl, gen, self._kc, self._r_lin)
             self.rail_solves += 1
-            if it + 1 >= n_max or (it + 1 >= n_it and rail_motion_change(r, r_prev, h) <= tol):
+            if it + 1 >= n_max or (it + 1 >= n_it and ck.rail_motion_change(r, r_prev, h) <= tol):
                 break
             r_prev[:] = r
             smp = self._smp
