@@ -36,6 +36,9 @@ import os
 import re
 import time
 
+# the part timers and the switch for Exudyn's timers are bench_step_budget's (same folder)
+from bench_step_budget import timed, with_exudyn_timers
+
 
 def _exudyn_split(text: str) -> tuple[float, float]:
     """(total, Python) CPU seconds from Exudyn's printed timer statistics."""
@@ -56,24 +59,11 @@ def measure_step(variant: str, distance: float, dt: float, start: float = 1500.0
 
     spent: dict[str, float] = {}
     seen: dict[str, object] = {}
-
-    def timed(owner, name, label):
-        fn = getattr(owner, name)
-
-        def wrapper(*args, **kwargs):
-            t0 = time.perf_counter()
-            try:
-                return fn(*args, **kwargs)
-            finally:
-                spent[label] = spent.get(label, 0.0) + time.perf_counter() - t0
-        setattr(owner, name, wrapper)
-        return fn
-
     parts = [(stepper.NewmarkStepper, "begin_step", "unloaded track step"),
              (_coupled_kernel, "implicit_rail_side", "implicit rail side"),
              (connector_uf._ResidualForces, "__call__", "clearance forces"),
              (model._PreviousStart, "__call__", "Newton start")]
-    originals = [(o, n, timed(o, n, lab)) for o, n, lab in parts]
+    originals = [(o, n, timed(o, n, lab, spent)) for o, n, lab in parts]
     compute = coupling.FlexibleTrackContact.compute
 
     def remember(self, t, state):
@@ -81,14 +71,7 @@ def measure_step(variant: str, distance: float, dt: float, start: float = 1500.0
         return compute(self, t, state)
     coupling.FlexibleTrackContact.compute = remember
     settings = model.EngineModel._settings
-
-    def with_timers(self, dt_=None, duration=None):
-        ss = settings(self, dt_, duration)
-        if dt_ is not None:
-            ss.show.computationTime = True
-            ss.timeIntegration.verboseMode = 1
-        return ss
-    model.EngineModel._settings = with_timers
+    model.EngineModel._settings = with_exudyn_timers(settings)
     printed = io.StringIO()
     try:
         tr = dataclasses.replace(load_track("mountain_3km"), structure="crts_ii")

@@ -50,6 +50,33 @@ import re
 import time
 
 
+def timed(owner, name: str, label: str, spent: dict):
+    """Replace ``owner.name`` by a wrapper that adds its wall time [s] to ``spent[label]``
+    (about 0.3 us per call); returns the original, to put back."""
+    fn = getattr(owner, name)
+
+    def wrapper(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            spent[label] = spent.get(label, 0.0) + time.perf_counter() - t0
+    setattr(owner, name, wrapper)
+    return fn
+
+
+def with_exudyn_timers(settings):
+    """An ``EngineModel._settings`` that switches on Exudyn's CPU-time statistics (printed at
+    the end of the solve) for the dynamic run, not the statics."""
+    def settings_with_timers(self, dt=None, duration=None):
+        ss = settings(self, dt, duration)
+        if dt is not None:
+            ss.show.computationTime = True
+            ss.timeIntegration.verboseMode = 1
+        return ss
+    return settings_with_timers
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variant", default="detailed", choices=["simple", "detailed"])
@@ -74,18 +101,6 @@ def main(argv=None):
 
     spent: dict[str, float] = {}
 
-    def timed(owner, name, label):
-        fn = getattr(owner, name)
-
-        def wrapper(*args, **kwargs):
-            t0 = time.perf_counter()
-            try:
-                return fn(*args, **kwargs)
-            finally:
-                spent[label] = spent.get(label, 0.0) + time.perf_counter() - t0
-        setattr(owner, name, wrapper)
-        return fn
-
     parts = [(wheel_rail.WheelRailContact, "compute", "wheel-rail contact"),
              (stepper.NewmarkStepper, "begin_step", "track: unloaded step"),
              (_coupled_kernel, "implicit_rail_side", "implicit rail side (compiled)"),
@@ -96,16 +111,10 @@ def main(argv=None):
              (connector_uf._Group, "jacobian", "clearance joints"),
              (connector_uf._Group, "force", "clearance joints"),
              (model._PreviousStart, "__call__", "Newton start")]
-    originals = [(o, n, timed(o, n, lab)) for o, n, lab in parts]
+    originals = [(o, n, timed(o, n, lab, spent)) for o, n, lab in parts]
     settings = model.EngineModel._settings
     if a.exudyn_timers:
-        def with_timers(self, dt=None, duration=None):
-            ss = settings(self, dt, duration)
-            if dt is not None:           # the dynamic run, not the statics
-                ss.show.computationTime = True
-                ss.timeIntegration.verboseMode = 1
-            return ss
-        model.EngineModel._settings = with_timers
+        model.EngineModel._settings = with_exudyn_timers(settings)
     printed = io.StringIO()
     try:
         tr = load_track(a.track)
