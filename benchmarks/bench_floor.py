@@ -33,21 +33,19 @@ import contextlib
 import dataclasses
 import io
 import os
-import re
 import time
 
 # the part timers and the switch for Exudyn's timers are bench_step_budget's (same folder)
-from bench_step_budget import timed, with_exudyn_timers
+from bench_step_budget import exudyn_timers, timed, with_exudyn_timers
 
 
 def _exudyn_split(text: str) -> tuple[float, float]:
     """(total, Python) CPU seconds from Exudyn's printed timer statistics."""
-    total = re.search(r"total time\s*=\s*([0-9.eE+-]+) seconds", text)
-    python = re.search(r"^\s*Python\s*=\s*([0-9.eE+-]+)%", text, re.M)
-    if total is None or python is None:
+    timers = exudyn_timers(text)
+    python = None if timers is None else dict(timers[1]).get("Python")
+    if python is None:
         raise RuntimeError("Exudyn printed no CPU-time statistics (is the checked module in use?)")
-    seconds = float(total.group(1))
-    return seconds, seconds * float(python.group(1)) / 100.0
+    return timers[0], python
 
 
 def measure_step(variant: str, distance: float, dt: float, start: float = 1500.0) -> dict:

@@ -148,17 +148,27 @@ def main(argv=None):
     return rows
 
 
-def print_exudyn_timers(text: str, steps: int, simulated: float) -> None:
-    """Exudyn's CPU-time statistics (printed at the end of its solve) per accepted step [us]."""
+def exudyn_timers(text: str) -> tuple[float, list[tuple[str, float]]] | None:
+    """Exudyn's CPU-time statistics as printed at the end of its solve: the total [s] and each
+    timer's name and time [s], in printed order; None if there are none (fast module)."""
     total = re.search(r"total time\s*=\s*([0-9.eE+-]+) seconds", text)
     if total is None:
+        return None
+    seconds = float(total.group(1))
+    return seconds, [(name, seconds * float(pct) / 100.0) for name, pct in
+                     re.findall(r"^\s*([_A-Za-z0-9/]+)\s*=\s*([0-9.eE+-]+)%", text, re.M)]
+
+
+def print_exudyn_timers(text: str, steps: int, simulated: float) -> None:
+    """Exudyn's CPU-time statistics (printed at the end of its solve) per accepted step [us]."""
+    timers = exudyn_timers(text)
+    if timers is None:
         print("Exudyn printed no CPU-time statistics (is the checked module in use?)")
         return
-    seconds = float(total.group(1))
+    seconds, parts = timers
     print(f"Exudyn's timers (checked module), total {seconds:.3g} s:")
     print(f"{'timer':32s} {'us/step':>9s} {'RTF':>7s}")
-    for name, pct in re.findall(r"^\s*([_A-Za-z0-9/]+)\s*=\s*([0-9.eE+-]+)%", text, re.M):
-        part = seconds * float(pct) / 100.0
+    for name, part in parts:
         print(f"{name:32s} {1e6 * part / steps:9.1f} {part / simulated:7.3f}")
 
 
