@@ -54,7 +54,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vtihomolog.contact.wheel_rail import _C, PT_COLUMNS
+from vtihomolog.contact.wheel_rail import _C
 from vtihomolog.definitions.track_structure import TrackStructure
 from vtihomolog.errors import DefinitionError, ModelBuildError
 from vtihomolog.track.flexible.assembly import BZ, W as _W_COMP
@@ -70,7 +70,7 @@ __all__ = ["FlexibleTrackContact", "CouplingOptions", "ContactTime", "RailSide",
            "grid_cell", "grid_step"]
 
 #: column of the contact's per-point work array that flags a point in contact
-_IN_CONTACT = PT_COLUMNS.index("in_contact")
+_IN_CONTACT = _C["in_contact"]
 
 #: Depth of the gauge point below the rail top for the dynamic gauge widening [m] (EN 13848-1).
 GAUGE_DEPTH = 0.014
